@@ -1,0 +1,44 @@
+# Installs, on Debian 12, every package the product and its tests use; sourced by run.sh and test.sh.
+# The list is complete for the whole product (simulator, server, store, dashboard, browser tests)
+# so that later work needs no new install step. Safe to re-run: it installs only what is missing.
+
+VERITAS_APT_PACKAGES=(
+  build-essential cmake ninja-build ccache pkg-config git
+  libboost-dev libboost-system-dev          # Beast / Asio (header-only in 1.74)
+  nlohmann-json3-dev libeigen3-dev
+  libode-dev                                 # rigid-body dynamics and collision
+  libompl-dev                                # motion planners
+  libopencv-dev                              # vision filters, DFT for hearing
+  libassimp-dev                              # mesh import
+  libosmesa6-dev                             # off-screen OpenGL
+  libsqlite3-dev sqlite3                     # the embedded store
+  libgtest-dev libgmock-dev libbenchmark-dev # tests and benchmarks
+  liborocos-kdl-dev libmujoco-dev            # reference solvers compared in bench/
+  chromium chromium-driver wrk               # browser tests, HTTP load
+)
+
+veritas_ensure_deps() {
+  local missing=()
+  local p
+  for p in "${VERITAS_APT_PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ ${#missing[@]} -gt 0 ]; then
+    echo "veritas: installing ${#missing[@]} Debian packages: ${missing[*]}"
+    local sudo=""
+    [ "$(id -u)" -ne 0 ] && sudo="sudo"
+    $sudo apt-get update -q
+    DEBIAN_FRONTEND=noninteractive $sudo apt-get install -y -q --no-install-recommends "${missing[@]}"
+  fi
+  if ! command -v node >/dev/null 2>&1; then
+    echo "veritas: installing Node.js for the dashboard"
+    DEBIAN_FRONTEND=noninteractive ${sudo:-} apt-get install -y -q nodejs npm
+  fi
+}
+
+veritas_configure_and_build() {
+  # $1: build dir, rest: extra cmake arguments
+  local dir=$1; shift
+  cmake -S . -B "$dir" -G Ninja -DCMAKE_BUILD_TYPE=Release "$@"
+  cmake --build "$dir" -j"$(nproc)"
+}
