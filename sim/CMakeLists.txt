@@ -6,6 +6,8 @@ add_library(veritas_sim
   src/humanoid/configuration.cpp
   src/humanoid/forward_kinematics.cpp
   src/ik/ik_chain.cpp
+  src/ik/numerical_ik.cpp
+  src/ik/analytical_ik.cpp
 )
 add_library(veritas::sim ALIAS veritas_sim)
 target_include_directories(veritas_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -7,3 +7,5 @@ endfunction()
 
 veritas_unit_test(test_skeleton skeleton_test.cpp)
 veritas_unit_test(test_forward_kinematics forward_kinematics_test.cpp)
+veritas_unit_test(test_numerical_ik numerical_ik_test.cpp)
+veritas_unit_test(test_analytical_ik analytical_ik_test.cpp)

@@ -1,0 +1,61 @@
+#pragma once
+// Numerical IK (seed §3.2.3.2-3): damped least squares over any number of position-only end
+// effectors (Eq. 12-24), agility factors and comfort angles (Eq. 25), joint limits always kept.
+#include "veritas/sim/configuration.hpp"
+#include "veritas/sim/ik_chain.hpp"
+#include "veritas/sim/ik_result.hpp"
+#include "veritas/sim/rng.hpp"
+#include "veritas/sim/skeleton.hpp"
+
+#include <span>
+#include <vector>
+
+namespace veritas::sim {
+
+struct NumericalIkOptions {
+  int max_iterations = 100;      ///< per attempt
+  int max_restarts = 10;         ///< random restarts (drawn from the run's Rng) when an attempt stalls
+  double tolerance_m = 1e-4;     ///< reached when every effector is this close
+  double damping_m = 0.02;       ///< lambda of Eq. 23 (metres, as the task space is)
+  double max_step_m = 0.1;       ///< each iteration moves the targets at most this far (keeps Eq. 18 linear)
+  bool use_agility = true;       ///< Eq. 25
+};
+
+class NumericalIk {
+ public:
+  NumericalIk(const Skeleton& skeleton, IkChain chain);
+
+  /// Moves the chain's joints in `configuration` so that effector k reaches targets[k] (world).
+  /// Joints outside the chain and the root are left untouched. targets.size() must equal the number
+  /// of effectors. The result posture always lies within the range of motion.
+  IkResult solve(Configuration& configuration, std::span<const Vec3> targets, Rng& rng,
+                 const NumericalIkOptions& options = {}) const;
+
+  /// One DLS iteration (Eq. 16-25) on the chain's angles `angles` (chain DoF order) given the
+  /// previous iteration's angles; returns the largest effector distance before the step.
+  /// Exposed for the benchmark; `solve` is built from it.
+  double iterate(std::span<double> angles, std::span<const double> previous, std::span<const Vec3> targets,
+                 const NumericalIkOptions& options) const;
+
+  /// Global positions of the effectors for chain angles `angles` (chain FK, Eq. 2).
+  void effector_positions(std::span<const double> angles, std::span<Vec3> out) const;
+
+  /// Reads / writes the chain's angles from / into a whole-body configuration; `set_base` takes the
+  /// frame of the root joint's parent bone from the configuration (done by solve()).
+  void gather(const Configuration& configuration, std::span<double> angles) const;
+  void scatter(std::span<const double> angles, Configuration& configuration) const;
+  void set_base(const Configuration& configuration) const;
+
+  const IkChain& chain() const { return chain_; }
+
+ private:
+  const Skeleton* skeleton_;
+  IkChain chain_;
+  // Flattened per chain-DoF data (axis, limits, comfort, agility) and per-joint offsets, so that an
+  // iteration touches only contiguous memory. Filled by the constructor.
+  struct DofData { Vec3 axis; double min_rad, max_rad, comfort_rad, agility; int chain_joint; };
+  std::vector<DofData> dofs_;
+  mutable Pose3 base_ = Pose3::Identity();  ///< world frame of the root joint's parent bone
+};
+
+}  // namespace veritas::sim
