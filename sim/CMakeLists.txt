@@ -5,6 +5,8 @@ add_library(veritas_sim
   src/humanoid/build_skeleton.cpp
   src/humanoid/configuration.cpp
   src/humanoid/forward_kinematics.cpp
+  src/motion/motion_interpolation.cpp
+  src/motion/configuration_distance.cpp
   src/ik/ik_chain.cpp
   src/ik/numerical_ik.cpp
   src/ik/analytical_ik.cpp
