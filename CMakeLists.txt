@@ -35,8 +35,8 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(nlohmann_json 3.10 REQUIRED)
 
 add_subdirectory(sim)
-#add_subdirectory(api)
-#add_subdirectory(cli)
+add_subdirectory(api)
+add_subdirectory(cli)
 
 if(VERITAS_BUILD_TESTS)
   enable_testing()

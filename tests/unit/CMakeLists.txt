@@ -12,3 +12,14 @@ veritas_unit_test(test_analytical_ik analytical_ik_test.cpp)
 veritas_unit_test(test_rotation rotation_test.cpp)
 veritas_unit_test(test_motion_interpolation motion_interpolation_test.cpp)
 veritas_unit_test(test_ik_chain ik_chain_test.cpp)
+
+add_executable(test_skeleton_document skeleton_document_test.cpp)
+target_link_libraries(test_skeleton_document PRIVATE veritas::api GTest::gtest_main veritas_warnings)
+gtest_discover_tests(test_skeleton_document DISCOVERY_TIMEOUT 60)
+
+# The command line: the skeleton document parses as JSON; bad options exit non-zero.
+add_test(NAME cli_skeleton_prints_the_skeleton_document COMMAND veritas-sim skeleton --json --sex female --height-m 1.62 --mass-kg 58)
+set_tests_properties(cli_skeleton_prints_the_skeleton_document PROPERTIES
+  PASS_REGULAR_EXPRESSION "\"height_m\": 1.62.*\"RootBone\".*\"RightIndexFingertip\".*\"LowerTorso_joint\"")
+add_test(NAME cli_skeleton_rejects_unknown_sex COMMAND veritas-sim skeleton --sex other)
+set_tests_properties(cli_skeleton_rejects_unknown_sex PROPERTIES WILL_FAIL TRUE)

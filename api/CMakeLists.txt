@@ -1,0 +1,7 @@
+# veritas::api — the wire format: JSON <-> simulator types. Pure functions, no I/O.
+add_library(veritas_api
+  src/skeleton_document.cpp
+)
+add_library(veritas::api ALIAS veritas_api)
+target_include_directories(veritas_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(veritas_api PUBLIC veritas::sim nlohmann_json::nlohmann_json PRIVATE veritas_warnings)

@@ -1,0 +1,17 @@
+#pragma once
+#include <string>
+#include <vector>
+
+namespace veritas::cli {
+
+using Args = std::vector<std::string>;
+
+/// `veritas-sim skeleton [--json] [--sex male|female] [--height-m H] [--mass-kg M]`
+int skeleton_command(const Args& args);
+/// `veritas-sim demo`: the bundled demonstration run by ./run.sh until the server exists.
+int demo_command(const Args& args);
+
+/// Exit code for invalid input (CONTRACT: 2, with the errors printed).
+inline constexpr int kInvalidInput = 2;
+
+}  // namespace veritas::cli

@@ -1,0 +1,40 @@
+#include "commands.hpp"
+
+#include <cstdio>
+#include <string>
+
+namespace {
+void usage(std::FILE* out) {
+  std::fputs(
+      "veritas-sim — the VERITAS core simulator on the command line\n"
+      "\n"
+      "usage:\n"
+      "  veritas-sim skeleton [--json] [--sex male|female] [--height-m H] [--mass-kg M]\n"
+      "      the skeleton (51 bones, 50 joints, 26 PoIs, IK chains) sized for a body;\n"
+      "      --json prints the document of GET /api/v1/skeleton\n"
+      "  veritas-sim demo\n"
+      "      sizes a body, reaches with numerical and analytical IK, interpolates the motion\n"
+      "  veritas-sim help\n",
+      out);
+}
+}  // namespace
+
+int main(int argc, char** argv) {
+  veritas::cli::Args args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "help" || args[0] == "--help" || args[0] == "-h") {
+    usage(args.empty() ? stderr : stdout);
+    return args.empty() ? veritas::cli::kInvalidInput : 0;
+  }
+  const std::string command = args[0];
+  args.erase(args.begin());
+  try {
+    if (command == "skeleton") return veritas::cli::skeleton_command(args);
+    if (command == "demo") return veritas::cli::demo_command(args);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "veritas-sim %s: %s\n", command.c_str(), e.what());
+    return veritas::cli::kInvalidInput;
+  }
+  std::fprintf(stderr, "veritas-sim: unknown command '%s'\n\n", command.c_str());
+  usage(stderr);
+  return veritas::cli::kInvalidInput;
+}
