@@ -49,12 +49,34 @@ class NumericalIk {
   const IkChain& chain() const { return chain_; }
 
  private:
-  const Skeleton* skeleton_;
-  IkChain chain_;
+  // Capacity of the fixed-size scratch of `iterate` (no heap use per iteration); the constructor
+  // rejects bigger chains with std::invalid_argument. 64 DoF hold both arms with every finger from
+  // LowerTorso_joint (61 DoF).
+  static constexpr int kMaxDofs = 64;
+  static constexpr int kMaxEffectors = 10;
+  static constexpr int kMaxRows = 3 * kMaxEffectors;
+
   // Flattened per chain-DoF data (axis, limits, comfort, agility) and per-joint offsets, so that an
   // iteration touches only contiguous memory. Filled by the constructor.
   struct DofData { Vec3 axis; double min_rad, max_rad, comfort_rad, agility; int chain_joint; };
+  struct JointData {
+    Vec3 offset_m;                   ///< P_i of Eq. 3, in the parent bone's frame
+    int parent = -1;                 ///< chain index of the parent joint, -1: parent bone is base_
+    int first_dof = 0, dof_count = 0;
+    unsigned effectors_below = 0;    ///< bit k: effector k is moved by this joint
+  };
+  struct EffectorData { Vec3 offset_m; int chain_joint; };
+  /// Global frames of the chain: per joint its bone rotation and position, per DoF its global
+  /// axis (Eq. 20), and the effector positions. Arrays of at least kMaxDofs / kMaxEffectors entries.
+  void chain_fk(const double* angles, Mat3* rotations, Vec3* positions, Vec3* axes, Vec3* effectors) const;
+
+  const Skeleton* skeleton_;
+  IkChain chain_;
   std::vector<DofData> dofs_;
+  std::vector<JointData> joints_;
+  std::vector<EffectorData> effectors_;
+  // Written by set_base() (so by every solve()): a NumericalIk instance must not be used by two
+  // threads at once; use one instance per thread. Everything else is immutable after construction.
   mutable Pose3 base_ = Pose3::Identity();  ///< world frame of the root joint's parent bone
 };
 
