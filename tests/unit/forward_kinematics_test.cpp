@@ -119,3 +119,12 @@ TEST_F(Fk, CentreOfMassOfStandingBodyIsAboveTheFeetNearHipHeight) {
   EXPECT_GT(com.z(), 0.50 * 1.75);  // about 55-57 % of stature in adults
   EXPECT_LT(com.z(), 0.60 * 1.75);
 }
+
+TEST_F(Fk, OneBoneFrameAlongItsPathEqualsTheWholeBodyPass) {
+  std::mt19937_64 rng(11);
+  for (auto& a : c.dof_angles_rad) a = std::uniform_real_distribution<double>(-1, 1)(rng);
+  c.root_orientation = Quat(Eigen::AngleAxisd(0.7, Vec3(1, 2, 3).normalized()));
+  const BodyPose p = forward_kinematics(s, c);
+  for (std::size_t b = 0; b < s.bones.size(); ++b)
+    EXPECT_NEAR((bone_frame(s, c, static_cast<int>(b)).matrix() - p.bone_frames[b].matrix()).norm(), 0.0, 1e-12) << s.bones[b].name;
+}

@@ -200,7 +200,8 @@ TEST_F(NumericalIkTest, UnreachableTargetGivesClosestPostureAndDistance) {
   const IkResult r = solver.solve(c, std::span<const Vec3>(&target, 1), rng);
   EXPECT_FALSE(r.reached);
   EXPECT_EQ(r.restarts, NumericalIkOptions{}.max_restarts);  // every restart tried ...
-  EXPECT_LT(r.iterations, 3 * NumericalIkOptions{}.max_iterations);  // ... each ended early once stalled
+  // ... each ended early once stalled, far below max_iterations per attempt.
+  EXPECT_LT(r.iterations, (NumericalIkOptions{}.max_restarts + 1) * NumericalIkOptions{}.max_iterations / 4);
   ASSERT_TRUE(std::isfinite(r.distance_m));
   EXPECT_NEAR(r.distance_m, 3.0 - arm_length_m, 0.03);
   EXPECT_TRUE(all_finite(c));

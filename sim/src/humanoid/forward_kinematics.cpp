@@ -1,5 +1,7 @@
 #include "veritas/sim/forward_kinematics.hpp"
 
+#include <array>
+
 namespace veritas::sim {
 
 void forward_kinematics(const Skeleton& skeleton, const Configuration& configuration, BodyPose& out) {
@@ -22,6 +24,25 @@ BodyPose forward_kinematics(const Skeleton& skeleton, const Configuration& confi
   BodyPose pose;
   forward_kinematics(skeleton, configuration, pose);
   return pose;
+}
+
+Pose3 bone_frame(const Skeleton& skeleton, const Configuration& configuration, int bone) {
+  // Joints from the bone up to the root, applied root first.
+  std::array<int, 16> path{};
+  std::size_t n = 0;
+  for (int j = skeleton.joint_of_bone(bone); j >= 0; j = skeleton.joints[static_cast<std::size_t>(j)].parent_joint) {
+    if (n == path.size()) return forward_kinematics(skeleton, configuration).bone_frames[static_cast<std::size_t>(bone)];
+    path[n++] = j;
+  }
+  Pose3 frame = Pose3::Identity();
+  frame.linear() = configuration.root_orientation.normalized().toRotationMatrix();
+  frame.translation() = configuration.root_position_m;
+  while (n > 0) {
+    const Joint& j = skeleton.joints[static_cast<std::size_t>(path[--n])];
+    frame.translation() = frame * j.offset_m;
+    frame.linear() = frame.linear() * joint_rotation(j, configuration.joint_angles(j));
+  }
+  return frame;
 }
 
 Vec3 BodyPose::joint_position(const Skeleton& skeleton, int joint) const {

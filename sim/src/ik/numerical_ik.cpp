@@ -27,6 +27,8 @@ constexpr double kMinDamping2_m2 = 1e-12;
 // An attempt has stalled when its best distance has not dropped by kStallRelative within
 // kStallWindow iterations.
 constexpr int kStallWindow = 10;
+// How far inside its range a DoF resting on a limit starts an attempt.
+constexpr double kLimitInset_rad = 0.1;
 constexpr double kStallRelative = 0.01;
 
 double clamp_to(double angle_rad, double min_rad, double max_rad) {
@@ -135,9 +137,8 @@ void NumericalIk::scatter(std::span<const double> angles, Configuration& configu
 }
 
 void NumericalIk::set_base(const Configuration& configuration) const {
-  const BodyPose pose = forward_kinematics(*skeleton_, configuration);
   const int parent_bone = skeleton_->joints[static_cast<std::size_t>(chain_.joints.front())].parent_bone;
-  base_ = pose.bone_frames[static_cast<std::size_t>(parent_bone)];
+  base_ = bone_frame(*skeleton_, configuration, parent_bone);
 }
 
 double NumericalIk::iterate(std::span<double> angles, std::span<const double> previous, std::span<const Vec3> targets,
@@ -281,11 +282,23 @@ IkResult NumericalIk::solve(Configuration& configuration, std::span<const Vec3> 
   const int max_restarts = std::max(0, options.max_restarts);
   const int max_iterations = std::max(0, options.max_iterations);
   for (int attempt = 0; attempt <= max_restarts; ++attempt) {
-    if (attempt > 0) {  // random restart: uniform within the range of motion, from the run's Rng
+    if (attempt == 1) {
+      // First restart from the comfort posture: mid-range and away from the straight-limb singularity
+      // (a hanging arm cannot shorten its reach to first order), where most stalled attempts start.
+      for (std::size_t i = 0; i < n; ++i) current[i] = dofs_[i].comfort_rad;
+      ++result.restarts;
+    } else if (attempt > 1) {  // random restart: uniform within the range of motion, from the run's Rng
       for (std::size_t i = 0; i < n; ++i)
         current[i] = dofs_[i].max_rad > dofs_[i].min_rad ? rng.uniform(dofs_[i].min_rad, dofs_[i].max_rad) : dofs_[i].min_rad;
       ++result.restarts;
     }
+    if (attempt == 0 && distance_of(current) > options.tolerance_m)
+      // A DoF resting on a limit (a straight elbow or knee) is a singularity the step cannot leave:
+      // start a little inside the range instead.
+      for (std::size_t i = 0; i < n; ++i) {
+        const double inset = std::min(kLimitInset_rad, 0.1 * (dofs_[i].max_rad - dofs_[i].min_rad));
+        current[i] = clamp_to(current[i], dofs_[i].min_rad + inset, dofs_[i].max_rad - inset);
+      }
     previous = current;  // no previous step: Eq. 25 weights every column by its agility
     double stall_reference_m = std::numeric_limits<double>::infinity();
     int without_progress = 0;

@@ -22,6 +22,9 @@ struct BodyPose {
 void forward_kinematics(const Skeleton& skeleton, const Configuration& configuration, BodyPose& out);
 BodyPose forward_kinematics(const Skeleton& skeleton, const Configuration& configuration);
 
+/// World frame of one bone: Eq. 2 along its path from the root only (cheaper than the whole body).
+Pose3 bone_frame(const Skeleton& skeleton, const Configuration& configuration, int bone);
+
 /// Whole-body centre of mass (world).
 Vec3 centre_of_mass(const Skeleton& skeleton, const BodyPose& pose);
 

@@ -14,10 +14,10 @@ namespace veritas::sim {
 
 struct NumericalIkOptions {
   int max_iterations = 100;      ///< per attempt
-  int max_restarts = 10;         ///< random restarts (drawn from the run's Rng) when an attempt stalls
+  int max_restarts = 20;         ///< random restarts (drawn from the run's Rng) when an attempt stalls
   double tolerance_m = 1e-4;     ///< reached when every effector is this close
-  double damping_m = 0.02;       ///< lambda of Eq. 23 (metres, as the task space is)
-  double max_step_m = 0.1;       ///< each iteration moves the targets at most this far (keeps Eq. 18 linear)
+  double damping_m = 0.01;       ///< lambda of Eq. 23 (metres, as the task space is)
+  double max_step_m = 0.2;       ///< each iteration moves the targets at most this far (keeps Eq. 18 linear)
   bool use_agility = true;       ///< Eq. 25
 };
 
