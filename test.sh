@@ -1,8 +1,16 @@
 #!/usr/bin/env bash
-# Installs what is missing, builds in Release, and runs every test (CONTRACT.md §1).
+# Installs what is missing, builds, and runs every test (CONTRACT.md §1):
+#  1. Release build with tests and benchmarks; ctest runs the unit tests and a short run of each
+#     benchmark program;
+#  2. the unit tests again under AddressSanitizer and UndefinedBehaviorSanitizer.
 set -euo pipefail
 cd "$(dirname "$0")"
 source scripts/deps.sh
 veritas_ensure_deps
+
 veritas_configure_and_build build -DVERITAS_BUILD_TESTS=ON -DVERITAS_BUILD_BENCH=ON
 ctest --test-dir build --output-on-failure -j"$(nproc)"
+
+veritas_configure_and_build build-sanitize -DVERITAS_BUILD_TESTS=ON -DVERITAS_BUILD_BENCH=OFF -DVERITAS_SANITIZE=ON
+ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=halt_on_error=1:print_stacktrace=1 \
+  ctest --test-dir build-sanitize --output-on-failure -j"$(nproc)"

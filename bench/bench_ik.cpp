@@ -135,6 +135,30 @@ void BM_AnalyticalIk_Solve7Dof6DofTarget(benchmark::State& state) {
 }
 BENCHMARK(BM_AnalyticalIk_Solve7Dof6DofTarget);
 
+// The simulation's use: each step the target moves a little (1 cm, 10 mrad) from the posture
+// the limb already has.
+void BM_AnalyticalIk_Track7Dof6DofTarget(benchmark::State& state) {
+  const Fixture& f = fixture();
+  AnalyticalIk ik(f.skeleton, f.chain);
+  Rng rng(3);
+  std::vector<Pose3> moved(kTargets);
+  for (int i = 0; i < kTargets; ++i) {
+    Pose3 t = f.targets[static_cast<std::size_t>(i)];
+    t.translation() += Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized() * 0.01;
+    t.linear() = t.linear() * axis_rotation(Vec3(rng.uniform(-1, 1), rng.uniform(-1, 1), rng.uniform(-1, 1)).normalized(), 0.01);
+    moved[static_cast<std::size_t>(i)] = t;
+  }
+  std::size_t i = 0, solved = 0;
+  for (auto _ : state) {
+    const std::size_t k = i++ % kTargets;
+    Configuration c = f.truth[k];
+    const IkResult r = ik.solve(c, moved[k]);
+    solved += r.reached;
+  }
+  state.counters["solve_rate"] = static_cast<double>(solved) / static_cast<double>(i);
+}
+BENCHMARK(BM_AnalyticalIk_Track7Dof6DofTarget);
+
 void kdl_solve(benchmark::State& state, bool position_only) {
   const Fixture& f = fixture();
   const KDL::Chain chain = f.kdl_chain();

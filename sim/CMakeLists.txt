@@ -10,6 +10,7 @@ add_library(veritas_sim
   src/ik/ik_chain.cpp
   src/ik/numerical_ik.cpp
   src/ik/analytical_ik.cpp
+  src/ik/ik_manager.cpp
 )
 add_library(veritas::sim ALIAS veritas_sim)
 target_include_directories(veritas_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

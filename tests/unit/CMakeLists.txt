@@ -23,3 +23,4 @@ set_tests_properties(cli_skeleton_prints_the_skeleton_document PROPERTIES
   PASS_REGULAR_EXPRESSION "\"height_m\": 1.62.*\"RootBone\".*\"RightIndexFingertip\".*\"LowerTorso_joint\"")
 add_test(NAME cli_skeleton_rejects_unknown_sex COMMAND veritas-sim skeleton --sex other)
 set_tests_properties(cli_skeleton_rejects_unknown_sex PROPERTIES WILL_FAIL TRUE)
+veritas_unit_test(test_ik_manager ik_manager_test.cpp)

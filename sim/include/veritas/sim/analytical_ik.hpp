@@ -27,8 +27,29 @@ class AnalyticalIk {
   const IkChain& chain() const { return chain_; }
 
  private:
+  struct Flexion;    // one middle-joint flexion with its swivel family (analytical_ik.cpp)
+  struct Candidate;  // the 7 angles for one swivel angle
+
+  Pose3 base_frame(const Configuration& configuration) const;
+  Pose3 effector_frame(Pose3 base, const Configuration& configuration) const;
+  Candidate evaluate(const Flexion& flexion, int flexion_index, double swivel_rad,
+                     const std::array<double, 7>& current) const;
+
   const Skeleton* skeleton_;
   IkChain chain_;
+  std::vector<int> base_joints_;       ///< joints from the root bone down to the chain root's parent bone
+  std::array<const Joint*, 3> joint_{};  ///< first (3 DoF), middle (2), end (2)
+  std::array<Vec3, 7> axis_{};         ///< DoF axes in chain order
+  std::array<double, 7> min_rad_{}, max_rad_{};
+  // Tait-Bryan bases (columns: the axes) of the first joint and of the spherical wrist
+  // (pronation, end 1, end 2), and their handedness, as in decompose_euler.
+  Mat3 first_basis_ = Mat3::Identity(), wrist_basis_ = Mat3::Identity();
+  double first_handed_ = 1.0, wrist_handed_ = 1.0;
+  Vec3 p1_m_ = Vec3::Zero();           ///< first joint in its parent bone's frame
+  Vec3 l1_m_ = Vec3::Zero(), l2_m_ = Vec3::Zero();  ///< first->middle, middle->end offsets
+  Vec3 effector_m_ = Vec3::Zero();     ///< effector point in the end bone's frame
+  // Middle flexion: |L1 + R(a, theta) L2|^2 = c0 + 2 (A cos theta + B sin theta).
+  double reach_c0_m2_ = 0.0, reach_a_m2_ = 0.0, reach_b_m2_ = 0.0;
 };
 
 }  // namespace veritas::sim
