@@ -24,3 +24,8 @@ set_tests_properties(cli_skeleton_prints_the_skeleton_document PROPERTIES
 add_test(NAME cli_skeleton_rejects_unknown_sex COMMAND veritas-sim skeleton --sex other)
 set_tests_properties(cli_skeleton_rejects_unknown_sex PROPERTIES WILL_FAIL TRUE)
 veritas_unit_test(test_ik_manager ik_manager_test.cpp)
+add_test(NAME cli_skeleton_rejects_an_impossible_height COMMAND veritas-sim skeleton --height-m 7)
+set_tests_properties(cli_skeleton_rejects_an_impossible_height PROPERTIES PASS_REGULAR_EXPRESSION "/anthropometry/height_m: must be a number within")
+add_test(NAME cli_demo_reaches_with_both_methods COMMAND veritas-sim demo)
+set_tests_properties(cli_demo_reaches_with_both_methods PROPERTIES
+  PASS_REGULAR_EXPRESSION "right_arm_index: reached.*right_body_index: reached.*right_arm \\(analytical\\): reached.*within the range of motion: yes")

@@ -139,9 +139,9 @@ class Builder {
   explicit Builder(const Anthropometry& a)
       : a_(a), d_(a.sex == Anthropometry::Sex::Female ? kDeLevaFemale : kDeLevaMale) {
     if (!(a.height_m >= 0.5 && a.height_m <= 2.8))
-      throw std::invalid_argument("anthropometry.height_m must be within [0.5, 2.8] m");
+      throw std::invalid_argument("/anthropometry/height_m: must be a number within [0.5, 2.8] m");
     if (!(a.mass_kg >= 10.0 && a.mass_kg <= 400.0))
-      throw std::invalid_argument("anthropometry.mass_kg must be within [10, 400] kg");
+      throw std::invalid_argument("/anthropometry/mass_kg: must be a number within [10, 400] kg");
     const double vertical_mm = kAnkleHeight * d_.stature_mm + d_.shank_mm + d_.thigh_mm + d_.lower_trunk_mm +
                                d_.middle_trunk_mm + d_.upper_trunk_mm + d_.head_mm;
     // de Leva's segments stacked from the floor make the stature once scaled, so the body is exactly
