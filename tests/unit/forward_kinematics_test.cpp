@@ -128,3 +128,21 @@ TEST_F(Fk, OneBoneFrameAlongItsPathEqualsTheWholeBodyPass) {
   for (std::size_t b = 0; b < s.bones.size(); ++b)
     EXPECT_NEAR((bone_frame(s, c, static_cast<int>(b)).matrix() - p.bone_frames[b].matrix()).norm(), 0.0, 1e-12) << s.bones[b].name;
 }
+
+TEST_F(Fk, SeatedPostureHasHorizontalThighsVerticalShanksAndHeelsOnTheFloor) {
+  const Configuration seated = Configuration::seated(s);
+  EXPECT_TRUE(within_range_of_motion(s, seated));
+  const BodyPose p = forward_kinematics(s, seated);
+  for (const char* side : {"Left", "Right"}) {
+    const std::string sd = side;
+    const Vec3 hip = at(p, (sd + "UpperLeg_joint").c_str()), knee = at(p, (sd + "Knee_joint").c_str()),
+               ankle = at(p, (sd + "Ankle_joint").c_str());
+    EXPECT_NEAR(hip.z(), knee.z(), 1e-12);          // thigh horizontal ...
+    EXPECT_GT(knee.x(), hip.x() + 0.3);             // ... pointing forward
+    EXPECT_NEAR(knee.x(), ankle.x(), 1e-12);        // shank vertical
+    EXPECT_NEAR(p.poi_position(s, s.find_poi((sd + "Heel").c_str())).z(), 0.0, 1e-12);
+  }
+  // The trunk stays upright above the hips.
+  EXPECT_NEAR(at(p, "Neck_joint").x(), 0.0, 1e-12);
+  EXPECT_GT(p.poi_position(s, s.find_poi("LeftButtock")).z(), 0.3);
+}

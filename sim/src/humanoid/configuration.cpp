@@ -1,6 +1,9 @@
 #include "veritas/sim/configuration.hpp"
 
+#include "veritas/sim/forward_kinematics.hpp"
+
 #include <algorithm>
+#include <string>
 
 namespace veritas::sim {
 
@@ -8,6 +11,19 @@ Configuration Configuration::standing(const Skeleton& skeleton) {
   Configuration c;
   c.root_position_m = Vec3(0, 0, skeleton.standing_root_height_m);
   c.dof_angles_rad.assign(static_cast<std::size_t>(skeleton.dof_count), 0.0);
+  return c;
+}
+
+Configuration Configuration::seated(const Skeleton& skeleton) {
+  Configuration c = standing(skeleton);
+  for (const char* side : {"Left", "Right"}) {
+    const int hip = skeleton.find_joint(std::string(side) + "UpperLeg_joint");
+    const int knee = skeleton.find_joint(std::string(side) + "Knee_joint");
+    c.joint_angles(skeleton.joints[static_cast<std::size_t>(hip)])[0] = deg_to_rad(90);   // flexion
+    c.joint_angles(skeleton.joints[static_cast<std::size_t>(knee)])[0] = deg_to_rad(90);  // flexion
+  }
+  const BodyPose pose = forward_kinematics(skeleton, c);
+  c.root_position_m.z() -= pose.poi_position(skeleton, skeleton.find_poi("RightHeel")).z();
   return c;
 }
 

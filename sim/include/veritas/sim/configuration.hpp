@@ -16,6 +16,9 @@ struct Configuration {
 
   /// The zero posture (standing, arms at the sides) with the feet on the floor z = 0.
   static Configuration standing(const Skeleton& skeleton);
+  /// Sitting upright: hips and knees flexed 90°, shanks vertical, heels on the floor z = 0 (the
+  /// seat height is then the body's popliteal height); arms at the sides.
+  static Configuration seated(const Skeleton& skeleton);
 
   std::span<double> joint_angles(const Joint& joint) {
     return {dof_angles_rad.data() + joint.first_dof, joint.dofs.size()};
