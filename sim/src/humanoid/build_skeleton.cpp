@@ -11,7 +11,6 @@
 #include "veritas/sim/skeleton.hpp"
 
 #include <cmath>
-#include <functional>
 #include <stdexcept>
 #include <string>
 #include <utility>
@@ -126,14 +125,14 @@ const std::vector<DofSpec> kAnkleDofs = {{"dorsiflexion", -Vec3::UnitY(), -50, 2
 // First MTP: flexion 45 / extension 70 (AAOS).
 const std::vector<DofSpec> kToesDofs = {{"flexion", Vec3::UnitY(), -70, 45, 0, 0.5}};
 
-// Base torques of Eq. 1 (N·m): rounded adult male maximal voluntary isometric torques
-// (Chaffin, Andersson & Martin, Occupational Biomechanics, 4th ed. 2006; Anderson et al. 2007,
-// J. Biomech. 40:3105). tau_min keeps every motor able to hold itself (the seed: never zero).
-struct TorqueSpec { double min_nm, base_nm; };
 
 // How a primitive's cross-section grows when its volume group is fitted to de Leva's mass fraction.
 enum class Fit { Fixed, Radius, Depth /* box x */, Thickness /* box y */, WidthHeight /* box y, z; sole stays */ };
 
+// Base torques of Eq. 1 (N·m, the add_joint calls below): rounded adult maximal voluntary isometric
+// joint torques (Chaffin, Andersson & Martin, Occupational Biomechanics, 4th ed. 2006; Anderson et
+// al. 2007, J. Biomech. 40:3105); f_tau = 1 until the dynamics trainer sets it from strength
+// statements. tau_min > 0 as the seed requires (zero makes the dynamics unstable).
 class Builder {
  public:
   explicit Builder(const Anthropometry& a)
