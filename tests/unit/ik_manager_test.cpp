@@ -79,3 +79,21 @@ TEST_F(Manager, UnreachableTargetReportsTheDistanceLeft) {
   EXPECT_LT(r.distance_m, 3.0);
   for (double a : c.dof_angles_rad) EXPECT_TRUE(std::isfinite(a));
 }
+
+TEST_F(Manager, NonFiniteGoalsLeaveAFinitePostureWithinTheRangeOfMotion) {
+  const double nan = std::nan("");
+  IkGoal position;
+  position.positions_m = {Vec3(nan, 0.0, 1.0)};
+  IkGoal pose;
+  pose.pose = reachable_palm_pose();
+  pose.pose->translation().x() = std::numeric_limits<double>::infinity();
+  for (const char* chain : {"right_arm", "right_arm_index", "right_body_index", "left_leg"})
+    for (const IkGoal* goal : {&position, &pose}) {
+      Configuration c = standing;
+      const IkResult r = ik.solve(chain, c, *goal, rng);
+      EXPECT_FALSE(r.reached) << chain;
+      EXPECT_FALSE(std::isnan(r.distance_m)) << chain;
+      for (double a : c.dof_angles_rad) ASSERT_TRUE(std::isfinite(a)) << chain;
+      EXPECT_TRUE(within_range_of_motion(s, c)) << chain;
+    }
+}
