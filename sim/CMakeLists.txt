@@ -11,7 +11,15 @@ add_library(veritas_sim
   src/ik/numerical_ik.cpp
   src/ik/analytical_ik.cpp
   src/ik/ik_manager.cpp
+  src/dynamics/collision_groups.cpp
+  src/dynamics/physics_world.cpp
 )
+# Modules with their own source lists (kept apart so that they can grow independently).
+include(src/scene/sources.cmake)
+include(src/humanoid_dynamics/sources.cmake)
 add_library(veritas::sim ALIAS veritas_sim)
 target_include_directories(veritas_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_link_libraries(veritas_sim PUBLIC Eigen3::Eigen PRIVATE veritas_warnings)
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
+pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
+target_link_libraries(veritas_sim PUBLIC Eigen3::Eigen PkgConfig::ODE PRIVATE PkgConfig::ASSIMP veritas_warnings)

@@ -29,3 +29,6 @@ set_tests_properties(cli_skeleton_rejects_an_impossible_height PROPERTIES PASS_R
 add_test(NAME cli_demo_reaches_with_both_methods COMMAND veritas-sim demo)
 set_tests_properties(cli_demo_reaches_with_both_methods PROPERTIES
   PASS_REGULAR_EXPRESSION "right_arm_index: reached.*right_body_index: reached.*right_arm \\(analytical\\): reached.*within the range of motion: yes")
+veritas_unit_test(test_physics_world physics_world_test.cpp)
+include(scene.cmake)
+include(humanoid_dynamics.cmake)

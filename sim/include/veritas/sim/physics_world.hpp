@@ -1,0 +1,72 @@
+#pragma once
+// One Open Dynamics Engine world for a run (seed §1.3, §3.2.4, §4): bodies, joints, a collision
+// space and the contacts of each step, filtered by collision groups and flags. Not thread-safe:
+// Debian's ODE has no thread-safe collision, so one run owns one world in one thread (DESIGN.md).
+#include "veritas/sim/collision_groups.hpp"
+#include "veritas/sim/math.hpp"
+
+#include <ode/ode.h>
+
+#include <deque>
+#include <set>
+#include <utility>
+
+namespace veritas::sim {
+
+struct ContactParameters {
+  double friction = 1.0;       ///< Coulomb mu
+  double soft_erp = 0.2;
+  double soft_cfm = 1e-5;
+  int max_contacts_per_pair = 8;
+};
+
+class PhysicsWorld {
+ public:
+  enum class Stepper { Quick, Exact };  ///< dWorldQuickStep (iterative) or dWorldStep (LCP)
+
+  PhysicsWorld(const Vec3& gravity_m_s2, double time_step_s);
+  ~PhysicsWorld();
+  PhysicsWorld(const PhysicsWorld&) = delete;
+  PhysicsWorld& operator=(const PhysicsWorld&) = delete;
+
+  dWorldID world() const { return world_; }
+  dSpaceID space() const { return space_; }
+  double time_step_s() const { return time_step_s_; }
+  double time_s() const { return time_s_; }
+
+  /// Registers a geom with its collision group; `owner` tells elements apart for exclusions
+  /// (an object or a bone index, in a namespace of the caller's choosing).
+  void set_group(dGeomID geom, CollisionGroup group, int owner);
+  /// The pair of owners never collides (e.g. MoveableCannotCollideWithMoveable, Table 9).
+  void exclude_pair(int owner_a, int owner_b);
+
+  CollisionFlags flags;
+  ContactParameters contact;
+  Stepper stepper = Stepper::Quick;
+  int quick_step_iterations = 50;
+
+  /// One world time-step (§1.5.2): collide, add contacts, integrate, clear the contacts.
+  /// Returns false when ODE reports a failure (out of memory for the step).
+  bool step();
+  /// Number of contact joints made in the last step.
+  int contacts_last_step() const { return contacts_last_step_; }
+
+  /// ODE geoms of two registered elements touch (narrow phase only, no contact joints).
+  static bool touching(dGeomID a, dGeomID b);
+
+ private:
+  struct GeomInfo { CollisionGroup group; int owner; };
+  static void near_callback(void* data, dGeomID a, dGeomID b);
+  void collide_pair(dGeomID a, dGeomID b);
+
+  dWorldID world_ = nullptr;
+  dSpaceID space_ = nullptr;
+  dJointGroupID contacts_ = nullptr;
+  double time_step_s_;
+  double time_s_ = 0.0;
+  int contacts_last_step_ = 0;
+  std::deque<GeomInfo> infos_;  // stable addresses for dGeomSetData
+  std::set<std::pair<int, int>> excluded_;
+};
+
+}  // namespace veritas::sim
