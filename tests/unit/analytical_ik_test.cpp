@@ -534,3 +534,32 @@ TEST(AnalyticalIk, RejectsA322ChainWhoseGeometryHasNoClosedForm) {
     EXPECT_THROW(AnalyticalIk(s, default_chain(s, "right_arm")), IkChainError);
   }
 }
+
+TEST(AnalyticalIk, MirroredTargetsGiveTheSameAnglesToRoundOff) {
+  // The swivel search uses analytic derivatives (no one-sided finite difference, which breaks the
+  // mirror symmetry): mirrored targets, solved from the same standing posture, give the same
+  // angles to round-off, not just within 1e-4 rad.
+  const Skeleton& s = male();
+  const Mat3 mirror = Eigen::Vector3d(1, -1, 1).asDiagonal();
+  for (const auto& [right, left] : {std::pair{"right_arm", "left_arm"}, std::pair{"right_leg", "left_leg"}}) {
+    const IkChain rc = default_chain(s, right), lc = default_chain(s, left);
+    const AnalyticalIk rik(s, rc), lik(s, lc);
+    Rng rng(77);
+    double worst = 0.0;
+    for (int i = 0; i < 300; ++i) {
+      Configuration truth = Configuration::standing(s);
+      randomize_chain(s, rc, truth, rng);
+      const Pose3 target = fk_effector(s, rc, truth);
+      Pose3 mirrored = Pose3::Identity();
+      mirrored.linear() = mirror * target.linear() * mirror;
+      mirrored.translation() = mirror * target.translation();
+      Configuration a = Configuration::standing(s), b = a;
+      ASSERT_TRUE(rik.solve(a, target).reached) << right << " sample " << i;
+      ASSERT_TRUE(lik.solve(b, mirrored).reached) << left << " sample " << i;
+      const std::vector<double> qa = chain_angles(s, rc, a), qb = chain_angles(s, lc, b);
+      for (std::size_t k = 0; k < qa.size(); ++k) worst = std::max(worst, std::abs(qa[k] - qb[k]));
+    }
+    EXPECT_LT(worst, 1e-9) << left;
+    std::printf("[ info     ] %s vs %s, 300 mirrored targets: angles differ by at most %.3e rad\n", left, right, worst);
+  }
+}

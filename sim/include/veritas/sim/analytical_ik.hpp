@@ -34,6 +34,7 @@ class AnalyticalIk {
   Pose3 effector_frame(Pose3 base, const Configuration& configuration) const;
   Candidate evaluate(const Flexion& flexion, int flexion_index, double swivel_rad,
                      const std::array<double, 7>& current) const;
+  void differentiate(const Flexion& flexion, Candidate& candidate, const std::array<double, 7>& current) const;
 
   const Skeleton* skeleton_;
   IkChain chain_;
@@ -50,6 +51,17 @@ class AnalyticalIk {
   Vec3 effector_m_ = Vec3::Zero();     ///< effector point in the end bone's frame
   // Middle flexion: |L1 + R(a, theta) L2|^2 = c0 + 2 (A cos theta + B sin theta).
   double reach_c0_m2_ = 0.0, reach_a_m2_ = 0.0, reach_b_m2_ = 0.0;
+  // The range of each Euler angle of the first joint (0..2) and of the wrist (3..5) as an arc of
+  // the raw (basis-handed) angle, widened a little: unit vectors of its ends, whether it is wider
+  // than pi or the whole circle. A cheap test whether a swivel can be feasible.
+  struct Sector {
+    double cos_lo = 1.0, sin_lo = 0.0, cos_hi = 1.0, sin_hi = 0.0;
+    bool wide = false, full = false;
+  };
+  std::array<Sector, 6> sector_{};
+  bool may_be_feasible(const Mat3& group, std::size_t first_sector) const;
+  // cos and sin of (handedness x limit) of those angles, [angle][0 = min, 1 = max].
+  std::array<std::array<double, 2>, 6> limit_cos_{}, limit_sin_{};
 };
 
 }  // namespace veritas::sim
