@@ -16,6 +16,9 @@ void init_ode_once() {
 
 PhysicsWorld::PhysicsWorld(const Vec3& gravity_m_s2, double time_step_s) : time_step_s_(time_step_s) {
   init_ode_once();
+  // QuickStep draws from ODE's one process-wide generator: reset it so that every run with the same
+  // inputs follows the same trajectory.
+  dRandSetSeed(0);
   world_ = dWorldCreate();
   dWorldSetGravity(world_, gravity_m_s2.x(), gravity_m_s2.y(), gravity_m_s2.z());
   space_ = dHashSpaceCreate(nullptr);
