@@ -150,6 +150,17 @@ bool better(const C& a, const C& b) {
   if (a.feasible != b.feasible) return a.feasible;
   return a.feasible ? a.cost < b.cost : a.violation < b.violation;
 }
+// Gauss-Newton terms of the squared angle distance to `current` along the swivel, with dq/dphi
+// taken from two nearby candidates: jj = sum (dq/dphi)^2, jr = sum (dq/dphi)(q - current).
+template <class C, class A>
+void secant_terms(const C& at, const C& other, const A& current, double& jj, double& jr) {
+  const double dphi = other.swivel_rad - at.swivel_rad;
+  for (std::size_t k = 0; k < 7; ++k) {
+    const double j = (other.q[k] - at.q[k]) / dphi;
+    jj += j * j;
+    jr += j * (at.q[k] - current[k]);
+  }
+}
 }  // namespace
 
 AnalyticalIk::AnalyticalIk(const Skeleton& skeleton, IkChain chain) : skeleton_(&skeleton), chain_(std::move(chain)) {
@@ -481,13 +492,8 @@ IkResult AnalyticalIk::solve(Configuration& configuration, const Pose3& target) 
           --budget;
           other = &probe;
         }
-        const double dphi = other->swivel_rad - at.swivel_rad;
         double jj = 0.0, jr = 0.0;
-        for (std::size_t k = 0; k < 7; ++k) {
-          const double j = (other->q[k] - at.q[k]) / dphi;
-          jj += j * j;
-          jr += j * (at.q[k] - current[k]);
-        }
+        secant_terms(at, *other, current, jj, jr);
         if (!(jj > 1e-12)) {
           if (!secant) break;
           secant = false;
@@ -542,13 +548,8 @@ IkResult AnalyticalIk::solve(Configuration& configuration, const Pose3& target) 
           --budget;
           other = &probe;
         }
-        const double dphi = other->swivel_rad - at.swivel_rad;
         double jj = 0.0, jr = 0.0;
-        for (std::size_t k = 0; k < 7; ++k) {
-          const double j = (other->q[k] - at.q[k]) / dphi;
-          jj += j * j;
-          jr += j * (at.q[k] - current[k]);
-        }
+        secant_terms(at, *other, current, jj, jr);
         if (!(jj > 1e-12)) {
           if (!secant) break;
           secant = false;
