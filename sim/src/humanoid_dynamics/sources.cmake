@@ -2,4 +2,5 @@
 target_sources(veritas_sim PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/humanoid_dynamics/humanoid_body.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/humanoid_dynamics/humanoid_motion.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/humanoid_dynamics/dynamics_trainer.cpp
 )
