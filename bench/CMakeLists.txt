@@ -9,3 +9,28 @@ target_link_libraries(bench_ik PRIVATE veritas::sim benchmark::benchmark ${oroco
 if(VERITAS_BUILD_TESTS)
   add_test(NAME bench_ik_runs COMMAND bench_ik --benchmark_min_time=0.01)
 endif()
+
+# Dynamics: one level-2 step of the full avatar (ours, ODE QuickStep) against MuJoCo on a model
+# generated from the same skeleton (bench/humanoid.xml).
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(MUJOCO QUIET mujoco)
+endif()
+if(MUJOCO_FOUND)
+  set(MUJOCO_LIBS ${MUJOCO_LINK_LIBRARIES})
+  set(MUJOCO_INCLUDES ${MUJOCO_INCLUDE_DIRS})
+else()
+  find_library(MUJOCO_LIB mujoco REQUIRED)
+  find_path(MUJOCO_INCLUDE_DIR mujoco/mujoco.h REQUIRED)
+  set(MUJOCO_LIBS ${MUJOCO_LIB})
+  set(MUJOCO_INCLUDES ${MUJOCO_INCLUDE_DIR})
+endif()
+add_executable(bench_dynamics bench_dynamics.cpp)
+target_include_directories(bench_dynamics PRIVATE ${MUJOCO_INCLUDES})
+target_link_libraries(bench_dynamics PRIVATE veritas::sim benchmark::benchmark ${MUJOCO_LIBS})
+# The generated MJCF is written there at run time (bench/humanoid.xml is a copy of it).
+target_compile_definitions(bench_dynamics PRIVATE VERITAS_BENCH_OUT_DIR="${CMAKE_CURRENT_BINARY_DIR}")
+
+if(VERITAS_BUILD_TESTS)
+  add_test(NAME bench_dynamics_runs COMMAND bench_dynamics --benchmark_min_time=0.01)
+endif()
