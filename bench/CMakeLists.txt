@@ -41,3 +41,4 @@ target_link_libraries(bench_study PRIVATE veritas::api veritas::sim benchmark::b
 if(VERITAS_BUILD_TESTS)
   add_test(NAME bench_study_runs COMMAND bench_study --study_repetitions=1)
 endif()
+include(store.cmake)   # frames and runs written per second into the SQLite store

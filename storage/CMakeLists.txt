@@ -1,0 +1,2 @@
+# veritas::storage — the Store interface (plain records) and its SQLite implementation.
+include(sources.cmake)

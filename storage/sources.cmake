@@ -1,0 +1,17 @@
+# veritas::storage: plain records (include/) and the SQLite store (src/). It knows nothing of the
+# simulator, the wire format or JSON: the JSON columns are opaque strings made by the caller.
+find_package(SQLite3 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_library(veritas_storage
+  src/status_names.cpp
+  src/sqlite_connection.cpp
+  src/migrations.cpp
+  src/batch_writer.cpp
+  src/reader_pool.cpp
+  src/sqlite_store.cpp)
+add_library(veritas::storage ALIAS veritas_storage)
+target_include_directories(veritas_storage PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(veritas_storage
+  PUBLIC Threads::Threads
+  PRIVATE SQLite::SQLite3 veritas_warnings)
