@@ -16,3 +16,4 @@ target_include_directories(veritas_api PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/includ
 target_link_libraries(veritas_api PUBLIC veritas::sim nlohmann_json::nlohmann_json PRIVATE veritas_warnings)
 include(presets.cmake)  # presets/*.json embedded in the library (user_model_document.hpp)
 include(examples.cmake)  # examples/*.json embedded in the library (examples.hpp)
+include(server_documents.cmake)  # documents the server answers with (results CSV, compare, BVH, OpenAPI...)

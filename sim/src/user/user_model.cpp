@@ -105,9 +105,10 @@ void check_joints(const UserModel& m, const Skeleton& s, Checker& c) {
     }
     const Joint& j = s.joints[static_cast<std::size_t>(ji)];
     const std::size_t n = j.dofs.size();
+    const std::string& joint_name = name;  // clang 14 cannot capture a structured binding
     const auto count = [&](std::size_t size, const char* key) {
       if (size == 0 || size == n) return true;
-      c.add(at(jp, key), "must have one entry per DoF: " + name + " has " + dof_list(j) + ", got " + std::to_string(size));
+      c.add(at(jp, key), "must have one entry per DoF: " + joint_name + " has " + dof_list(j) + ", got " + std::to_string(size));
       return false;
     };
     const bool rom_ok = count(o.rom_rad.size(), "rom_deg");
