@@ -38,6 +38,7 @@ add_subdirectory(sim)
 add_subdirectory(api)
 add_subdirectory(cli)
 add_subdirectory(storage)
+add_subdirectory(server)
 
 if(VERITAS_BUILD_TESTS)
   enable_testing()

@@ -681,6 +681,7 @@ long Simulation::steps() const { return state_->step_count; }
 int Simulation::level() const { return state_->level; }
 const Configuration& Simulation::configuration() const { return state_->current; }
 const TaskManager& Simulation::tasks() const { return state_->tasks; }
+std::span<const Vec3> Simulation::joint_torques_nm() const { return state_->torques; }
 
 std::vector<std::pair<std::string, Pose3>> Simulation::object_poses() const {
   std::vector<std::pair<std::string, Pose3>> out;

@@ -28,6 +28,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -122,6 +123,9 @@ class Simulation {
   const TaskManager& tasks() const;
   /// World poses of the scene's objects by name, for viewers.
   std::vector<std::pair<std::string, Pose3>> object_poses() const;
+  /// The last step's joint torques, one per skeleton joint in joint frames (level 2 measured from
+  /// the joints' feedback, level 1 estimated by Newton-Euler, level 0 zero): for recorded series.
+  std::span<const Vec3> joint_torques_nm() const;
 
   struct State;
 
