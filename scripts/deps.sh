@@ -12,6 +12,8 @@ VERITAS_APT_PACKAGES=(
   libassimp-dev                              # mesh import
   libosmesa6-dev                             # off-screen OpenGL
   libsqlite3-dev sqlite3                     # the embedded store
+  libssl-dev                                 # SHA-256 of API keys (libcrypto)
+  clang libclang-rt-14-dev                   # libFuzzer for tests/fuzz/
   libgtest-dev libgmock-dev libbenchmark-dev # tests and benchmarks
   liborocos-kdl-dev libmujoco-dev            # reference solvers compared in bench/
   chromium chromium-driver wrk               # browser tests, HTTP load

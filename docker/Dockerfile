@@ -1,0 +1,25 @@
+# veritas-server on Debian 12 with the same packages as ./test.sh (scripts/deps.sh).
+# Build from the repository root:  docker build -f docker/Dockerfile -t veritas .
+FROM debian:12 AS build
+ENV DEBIAN_FRONTEND=noninteractive
+WORKDIR /src
+COPY scripts/deps.sh scripts/deps.sh
+RUN bash -c 'source scripts/deps.sh && apt-get update -q && apt-get install -y -q --no-install-recommends "${VERITAS_APT_PACKAGES[@]}" && rm -rf /var/lib/apt/lists/*'
+COPY . .
+RUN bash -c 'source scripts/deps.sh && veritas_configure_and_build build -DVERITAS_BUILD_TESTS=OFF -DVERITAS_BUILD_BENCH=OFF' && mkdir -p web-static
+
+FROM debian:12
+ENV DEBIAN_FRONTEND=noninteractive
+# Runtime libraries only: those the binaries link.
+RUN apt-get update -q && apt-get install -y -q --no-install-recommends \
+      libode8 libassimp5 libsqlite3-0 libssl3 libstdc++6 ca-certificates curl \
+    && rm -rf /var/lib/apt/lists/*
+COPY --from=build /src/build/bin/veritas-server /src/build/bin/veritas-worker /src/build/bin/veritas-sim /opt/veritas/bin/
+COPY --from=build /src/web-static /opt/veritas/web-static
+RUN useradd --system --home /var/lib/veritas veritas && mkdir -p /var/lib/veritas && chown veritas /var/lib/veritas
+USER veritas
+VOLUME ["/var/lib/veritas"]
+EXPOSE 8080
+ENV VERITAS_LISTEN=0.0.0.0:8080 VERITAS_DATA_DIR=/var/lib/veritas VERITAS_STATIC_DIR=/opt/veritas/web-static
+HEALTHCHECK --interval=10s --timeout=3s CMD curl -fs http://127.0.0.1:8080/healthz || exit 1
+ENTRYPOINT ["/opt/veritas/bin/veritas-server"]

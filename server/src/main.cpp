@@ -1,0 +1,141 @@
+// veritas-server (CONTRACT §1): opens the store, starts the worker pool and the dispatcher, serves
+// HTTP and WebSocket on Asio I/O threads, and shuts down gracefully on SIGTERM or SIGINT.
+#include "app.hpp"
+#include "crypto.hpp"
+#include "http_session.hpp"
+#include "logger.hpp"
+
+#include <boost/asio/io_context.hpp>
+#include <boost/asio/signal_set.hpp>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <optional>
+#include <thread>
+
+#include <unistd.h>
+
+using namespace veritas::server;
+namespace fs = std::filesystem;
+namespace net = boost::asio;
+
+namespace {
+
+std::string executable_dir() {
+  std::error_code ec;
+  const fs::path self = fs::read_symlink("/proc/self/exe", ec);
+  return ec ? std::string(".") : self.parent_path().string();
+}
+
+/// The configured keys into the store; on a first start without any, one admin key (returned, to
+/// be shown once: the store keeps only its hash).
+std::optional<std::string> ensure_keys(App& app) {
+  for (const ConfiguredKey& k : app.options.api_keys)
+    app.store->put_api_key({sha256_hex(k.secret), k.name, k.name, k.admin, now_ms()});
+  if (!app.options.api_keys.empty() || app.store->count_api_keys() > 0) return std::nullopt;
+  const std::string secret = "vk_" + random_hex(24);
+  app.store->put_api_key({sha256_hex(secret), "admin", "admin", true, now_ms()});
+  return secret;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  ServerOptions options;
+  try {
+    options = parse_options(argc, argv);
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "veritas-server: %s\n", e.what());
+    return 2;
+  }
+  Logger::configure(options.log_format == "json");
+  if (options.worker_executable.empty()) options.worker_executable = executable_dir() + "/veritas-worker";
+
+  App app(options);
+  register_routes(app);
+  if (options.print_routes) {
+    for (const Route& r : app.router.routes()) std::printf("%s %s\n", std::string(http::to_string(r.method)).c_str(), r.pattern.c_str());
+    return 0;
+  }
+  std::optional<std::string> new_key;
+  try {
+    fs::create_directories(options.data_dir);
+    veritas::storage::SqliteOptions so;
+    so.path = (fs::path(options.data_dir) / "veritas.db").string();
+    app.store = veritas::storage::open_sqlite_store(so);
+    app.assets = std::make_unique<AssetFiles>(*app.store, (fs::path(options.data_dir) / "assets").string());
+    new_key = ensure_keys(app);
+    if (!fs::exists(options.worker_executable))
+      throw std::runtime_error("no worker executable at " + options.worker_executable + " (set --worker-executable)");
+  } catch (const std::exception& e) {
+    Logger::error("cannot start", {{"error", e.what()}});
+    return 1;
+  }
+  app.metrics.add_gauge("veritas_jobs", "Jobs by state.", [&app] {
+    Metrics::GaugeSamples s;
+    for (const auto& [state, n] : app.store->jobs_by_status()) s.push_back({"{state=\"" + state + "\"}", n});
+    return s;
+  });
+  app.metrics.add_gauge("veritas_queue_depth", "Jobs queued or running.", [&app] {
+    const auto by = app.store->jobs_by_status();
+    const auto get = [&](const char* k) { const auto it = by.find(k); return it == by.end() ? 0 : it->second; };
+    return Metrics::GaugeSamples{{"", get("queued") + get("running")}};
+  });
+  app.metrics.add_gauge("veritas_workers", "Worker processes alive and busy.", [&app] {
+    return Metrics::GaugeSamples{{"{state=\"live\"}", app.dispatcher->live_workers()}, {"{state=\"busy\"}", app.dispatcher->busy_workers()}};
+  });
+  app.metrics.add_gauge("veritas_worker_restarts", "Worker processes replaced after dying.",
+                        [&app] { return Metrics::GaugeSamples{{"", static_cast<double>(app.dispatcher->worker_restarts())}}; });
+
+  net::io_context io(options.io_threads);
+  std::shared_ptr<Listener> listener;
+  try {
+    listener = std::make_shared<Listener>(io, net::ip::tcp::endpoint(net::ip::make_address(options.listen_host), options.listen_port), app);
+  } catch (const std::exception& e) {
+    Logger::error("cannot listen", {{"listen", options.listen_host + ":" + std::to_string(options.listen_port)}, {"error", e.what()}});
+    return 1;
+  }
+  app.dispatcher = std::make_unique<Dispatcher>(app.options, *app.store, app.hub, app.metrics, *app.assets);
+  app.dispatcher->start();
+  listener->run();
+  const unsigned short port = listener->port();
+  {
+    std::ofstream(fs::path(options.data_dir) / "port") << port << "\n";
+  }
+  app.ready = true;
+  std::printf("veritas: listening on http://%s:%u (workers %d, data %s)\n", options.listen_host.c_str(), port, options.workers,
+              options.data_dir.c_str());
+  if (new_key) {
+    std::printf("veritas: created an admin API key (shown only now; the store keeps its hash): %s\n", new_key->c_str());
+    std::printf("veritas: dashboard: http://%s:%u/?key=%s\n", options.listen_host.c_str(), port, new_key->c_str());
+  }
+  std::fflush(stdout);
+  Logger::info("listening", {{"host", options.listen_host}, {"port", port}, {"workers", options.workers}});
+
+  net::signal_set signals(io, SIGINT, SIGTERM);
+  std::thread drainer;
+  signals.async_wait([&](const boost::system::error_code& ec, int signal) {
+    if (ec) return;
+    Logger::info("shutting down", {{"signal", signal}});
+    app.draining = true;
+    listener->stop();
+    // Draining waits for runs to reach a step boundary: not on an I/O thread.
+    drainer = std::thread([&] {
+      app.dispatcher->drain_and_stop();
+      io.stop();
+    });
+  });
+
+  std::vector<std::thread> threads;
+  for (int i = 1; i < options.io_threads; ++i) threads.emplace_back([&io] { io.run(); });
+  io.run();
+  for (auto& t : threads) t.join();
+  if (drainer.joinable()) drainer.join();
+  app.dispatcher.reset();
+  app.store->checkpoint();
+  app.store.reset();
+  Logger::info("stopped");
+  return 0;
+}

@@ -1,0 +1,51 @@
+#pragma once
+// veritas-server's flags (CONTRACT §1), each also as an environment variable VERITAS_<NAME>
+// (--max-queue -> VERITAS_MAX_QUEUE); a flag on the command line wins over the environment.
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace veritas::server {
+
+struct ConfiguredKey {
+  std::string name;  ///< the tenant
+  std::string secret;
+  bool admin = false;
+};
+
+struct ServerOptions {
+  std::string listen_host = "127.0.0.1";
+  unsigned short listen_port = 8080;  ///< 0: an ephemeral port (printed at start, written to data-dir/port)
+  std::string data_dir = "./data";
+  int workers = 0;     ///< 0: the number of cores
+  int io_threads = 2;
+  std::vector<ConfiguredKey> api_keys;
+  int max_queue = 1000;                       ///< jobs queued or running, all tenants
+  std::size_t max_body_bytes = 8u << 20;      ///< requests (assets may be larger: max_asset_bytes)
+  std::size_t max_asset_bytes = 64u << 20;
+  std::string static_dir = "web-static";
+  std::string log_format = "json";            ///< json | text
+  // Limits of CONTRACT / the issue, each refusal a problem+json.
+  int max_runs_per_job = 1000;
+  double max_sim_time_s = 3600;               ///< params.max_sim_time_s above this is refused
+  int max_frames_per_run = 2000;
+  int max_assets_per_tenant = 100;
+  double rate_limit_per_s = 50;               ///< requests per key per second (burst = 2 s worth)
+  int max_json_depth = 64;
+  std::size_t max_array_items = 10000;
+  // Workers and the queue.
+  std::size_t worker_memory_mb = 2048;
+  double run_wall_limit_s = 1800;
+  double lease_s = 30;                        ///< a run's lease; renewed every lease_s / 3
+  double drain_timeout_s = 20;
+  bool test_hooks = false;                    ///< honour X-Veritas-Test-Hook (tests only)
+  bool metrics_public = false;                ///< /metrics from other hosts than loopback
+  std::string worker_executable;              ///< default: veritas-worker beside this binary
+  bool print_routes = false;                  ///< print the route table and exit (the OpenAPI test)
+};
+
+/// Throws std::invalid_argument naming the flag and what it takes.
+ServerOptions parse_options(int argc, char** argv);
+std::string usage();
+
+}  // namespace veritas::server
