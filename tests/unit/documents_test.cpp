@@ -527,7 +527,7 @@ TEST(ParamsDocument, DefaultsAreTheSeedsAndTheContracts) {
   const sim::CollisionParameters defaults;
   EXPECT_EQ(p.collision.avoidance.enabled, defaults.avoidance.enabled);
   EXPECT_EQ(p.collision.groups.avatar_self, defaults.groups.avatar_self);
-  EXPECT_EQ(p.stream.every_n_steps, 1);
+  EXPECT_EQ(p.stream.every_n_steps, 20);
   EXPECT_EQ(p.vision.eyes, api::Eyes::Both);
   EXPECT_EQ(p, api::RunParams{});
   const json j = api::params_to_json(p);

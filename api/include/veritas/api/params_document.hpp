@@ -19,7 +19,10 @@ enum class Planner { RrtConnect, Rrt, Prm };  ///< OMPL's RRTConnect, RRT, PRM
 enum class Eyes { Both, Left, Right };
 
 struct StreamParams {
-  int every_n_steps = 1;  ///< a step message at most every N steps (1..1000000)
+  /// A step message at most every N steps (1..1000000). 20 = every 0.1 s of simulated time at the
+  /// default step: 50 viewers of one study get every message (bench/README.md), a step per message
+  /// would be dropped for most of them.
+  int every_n_steps = 20;
 };
 
 /// Eye views rendered through the user model's vision (CONTRACT §2 frames).
