@@ -42,3 +42,4 @@ if(VERITAS_BUILD_TESTS)
   add_test(NAME bench_study_runs COMMAND bench_study --study_repetitions=1)
 endif()
 include(store.cmake)   # frames and runs written per second into the SQLite store
+include(server.cmake)  # bare Beast server for the wrk comparison, WebSocket fan-out
