@@ -259,7 +259,8 @@ TEST_F(ServerRequests, QueueLimitAnswers429WithRetryAfter) {
   const HttpReply full = c.post("/api/v1/jobs", spec);
   EXPECT_EQ(full.status, 429u);
   EXPECT_FALSE(full.header("retry-after").empty());
-  for (const auto& j : c.get("/api/v1/jobs").json()["jobs"]) c.post("/api/v1/jobs/" + j["id"].get<std::string>() + "/cancel", "");
+  const json jobs = c.get("/api/v1/jobs").json();  // kept: a range-for over a temporary's member dangles
+  for (const auto& j : jobs["jobs"]) c.post("/api/v1/jobs/" + j["id"].get<std::string>() + "/cancel", "");
 }
 
 TEST_F(ServerRequests, NothingOutsideTheStaticFolderIsServed) {
