@@ -136,7 +136,11 @@ TEST_F(ServerJobs, LateJoinerGetsHelloTheTaskStatesSoFarThenLiveMessages) {
   ASSERT_GE(messages.size(), 3u);
   EXPECT_EQ(messages.front()["type"], "hello");
   EXPECT_EQ(messages[1]["type"], "task") << "the stored task states come right after hello";
-  EXPECT_EQ(messages[1]["run"], 0);
+  // A run had ended before the join: its run_finished is in the replay, before any live step.
+  bool replayed_run_finished = false;
+  for (std::size_t i = 1; i < messages.size() && messages[i]["type"] != "step"; ++i)
+    replayed_run_finished = replayed_run_finished || messages[i]["type"] == "run_finished";
+  EXPECT_TRUE(replayed_run_finished);
   EXPECT_EQ(messages.back()["type"], "job_finished");
   int run_finished = 0;
   for (const auto& m : messages) run_finished += m["type"] == "run_finished";
@@ -167,6 +171,7 @@ TEST_F(ServerJobs, SubscribeLowersTheStepRate) {
   HttpClient c = server.client();
   json spec = small_example("workplace-drawer-below", 1);
   spec["user_models"] = json::array({"preset:elderly"});
+  spec["params"]["stream"] = {{"every_n_steps", 1}};  // ~950 step messages at the job's rate
   const std::string id = submit(c, spec);
   StreamClient s(server.port(), id, ServerProcess::kAliceKey);
   ASSERT_EQ(s.next()->at("type"), "hello");
@@ -175,10 +180,10 @@ TEST_F(ServerJobs, SubscribeLowersTheStepRate) {
   while (auto m = s.next()) {
     if ((*m)["type"] == "step") steps.push_back((*m)["step"]);
   }
-  ASSERT_GE(steps.size(), 3u);
-  int close_pairs = 0;
-  for (std::size_t i = 1; i < steps.size(); ++i) close_pairs += steps[i] - steps[i - 1] < 100;
-  EXPECT_LE(close_pairs, 2) << "after the subscribe, steps come at most every 100 (a few were in flight)";
+  ASSERT_GE(steps.size(), 5u);
+  // Those already queued when the subscribe arrived (at most a queue's worth) come at the job's rate.
+  EXPECT_LT(steps.size(), 100u) << "far fewer than the job's ~950";
+  for (std::size_t i = steps.size() - 4; i < steps.size(); ++i) EXPECT_GE(steps[i] - steps[i - 1], 100) << i;
 }
 
 TEST_F(ServerJobs, CancelQueuedJobAtOnceAndRunningJobAtItsNextStep) {
@@ -196,11 +201,14 @@ TEST_F(ServerJobs, CancelQueuedJobAtOnceAndRunningJobAtItsNextStep) {
   EXPECT_EQ(c.post("/api/v1/jobs/" + a + "/cancel", "").status, 202u);
   const json done = wait_for_job(c, a, 120);
   EXPECT_EQ(done["status"], "cancelled");
-  EXPECT_LT(done["progress"]["runs_done"].get<int>() , 21) << done.dump();
   const json runs = c.get("/api/v1/jobs/" + a + "/runs").json();
-  int cancelled = 0;
-  for (const auto& r : runs) cancelled += r["status"] == "cancelled";
+  int cancelled = 0, finished = 0;
+  for (const auto& r : runs) {
+    cancelled += r["status"] == "cancelled";
+    finished += r["status"] == "finished";
+  }
   EXPECT_GT(cancelled, 0);
+  EXPECT_LT(finished, 20) << "the job stopped before its last run";
   c.post("/api/v1/jobs/" + b + "/cancel", "");
   wait_for_job(c, b, 120);
 }
