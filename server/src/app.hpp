@@ -11,6 +11,7 @@
 
 #include "veritas/storage/store.hpp"
 
+#include <boost/asio/thread_pool.hpp>
 #include <nlohmann/json.hpp>
 
 #include <atomic>
@@ -33,6 +34,7 @@ struct App {
   std::unique_ptr<AssetFiles> assets;
   std::unique_ptr<Dispatcher> dispatcher;
   Router router;
+  boost::asio::thread_pool cpu_pool{2};  ///< Work::Cpu handlers; joined before the store closes
   std::atomic<bool> ready{false};
   std::atomic<bool> draining{false};
 

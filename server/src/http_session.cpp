@@ -177,7 +177,6 @@ void HttpSession::handle(Request request) {
   if (request_id_.empty() || request_id_.size() > 100) request_id_ = request_id();
   RequestContext ctx{request, request_id_, "", {}, q == std::string::npos ? std::map<std::string, std::string>{} : parse_query(target.substr(q + 1)),
                      std::nullopt, loopback_};
-  const bool keep_alive = request.keep_alive();
   Response res;
   try {
     const Router::Match m = app_.router.match(request.method(), target_path_);
@@ -224,18 +223,47 @@ void HttpSession::handle(Request request) {
         Logger::info("stream opened", {{"request_id", request_id_}, {"path", target_path_}, {"tenant", ctx.principal->tenant_id}});
         return;  // the WebSocket session owns the connection now
       }
-      res = m.route->handler(ctx);
+      if (m.route->work == Work::Cpu) {
+        // Off the I/O thread; the answer comes back to this connection's strand.
+        auto owned = std::make_shared<Request>(std::move(request));
+        auto context = std::make_shared<RequestContext>(
+            RequestContext{*owned, ctx.request_id, ctx.route, ctx.params, ctx.query, ctx.principal, ctx.from_loopback});
+        net::post(app_.cpu_pool, [self = shared_from_this(), owned, context, route = m.route] {
+          Response answer = self->invoke(route->handler, *context);
+          net::post(self->stream_.get_executor(), [self, owned, answer = std::move(answer)]() mutable {
+            self->finish(std::move(answer), *owned);
+          });
+        });
+        return;
+      }
+      res = invoke(m.route->handler, ctx);
     }
   } catch (const HttpError& e) {
     res = problem_response(e, request.version());
-  } catch (const api::DocumentError& e) {
-    res = validation_response(e.errors(), request.version());
-  } catch (const sim::SimulationError& e) {
-    res = validation_response({{e.field(), e.what()}}, request.version());
-  } catch (const std::exception& e) {
-    Logger::error("handler failed", {{"request_id", request_id_}, {"path", target_path_}, {"error", e.what()}});
-    res = problem_response(http::status::internal_server_error, "Internal error", "the server failed to answer: see its log (request " + request_id_ + ")", request.version());
   }
+  finish(std::move(res), request);
+}
+
+Response HttpSession::invoke(const Handler& handler, RequestContext& ctx) {
+  const unsigned version = ctx.request.version();
+  try {
+    return handler(ctx);
+  } catch (const HttpError& e) {
+    return problem_response(e, version);
+  } catch (const api::DocumentError& e) {
+    return validation_response(e.errors(), version);
+  } catch (const sim::SimulationError& e) {
+    return validation_response({{e.field(), e.what()}}, version);
+  } catch (const std::exception& e) {
+    Logger::error("handler failed", {{"request_id", ctx.request_id}, {"path", std::string(ctx.request.target().substr(0, ctx.request.target().find('?')))},
+                                     {"error", e.what()}});
+    return problem_response(http::status::internal_server_error, "Internal error",
+                            "the server failed to answer: see its log (request " + ctx.request_id + ")", version);
+  }
+}
+
+void HttpSession::finish(Response res, const Request& request) {
+  const bool keep_alive = request.keep_alive();
   res.version(request.version());
   res.keep_alive(keep_alive);
   if (request.method() == http::verb::head) {

@@ -23,6 +23,8 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
   void on_header(boost::beast::error_code ec, std::size_t bytes);
   void on_read(boost::beast::error_code ec, std::size_t bytes);
   void handle(Request request);
+  Response invoke(const Handler& handler, RequestContext& ctx);
+  void finish(Response response, const Request& request);
   void send(Response response, bool close);
   void on_write(bool close, boost::beast::error_code ec, std::size_t bytes);
   bool upgrade_stream(Request& request, RequestContext& ctx);

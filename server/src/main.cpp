@@ -133,6 +133,7 @@ int main(int argc, char** argv) {
   io.run();
   for (auto& t : threads) t.join();
   if (drainer.joinable()) drainer.join();
+  app.cpu_pool.join();  // handlers still working use the store
   app.dispatcher.reset();
   app.store->checkpoint();
   app.store.reset();

@@ -39,9 +39,9 @@ std::vector<std::string> split_pattern(const std::string& pattern) {
 }
 }  // namespace
 
-void Router::add(http::verb method, std::string pattern, Access access, Handler handler) {
+void Router::add(http::verb method, std::string pattern, Access access, Handler handler, Work work) {
   auto split = split_pattern(pattern);
-  routes_.push_back({method, std::move(pattern), access, std::move(handler), false, std::move(split)});
+  routes_.push_back({method, std::move(pattern), access, std::move(handler), false, std::move(split), work});
 }
 
 void Router::add_websocket(std::string pattern) {

@@ -11,6 +11,10 @@
 namespace veritas::server {
 
 enum class Access { Public, Key };
+/// Where a handler runs: on the I/O thread (quick: store reads, small documents) or on the CPU
+/// pool (validating a job, importing a mesh, rebuilding a study from stored results), so that
+/// I/O threads keep answering while it works.
+enum class Work { Io, Cpu };
 
 using Handler = std::function<Response(RequestContext&)>;
 
@@ -21,11 +25,12 @@ struct Route {
   Handler handler;
   bool websocket = false;  ///< answered by an upgrade, not by the handler
   std::vector<std::string> segments;  ///< the pattern split once ("{id}" for a parameter)
+  Work work = Work::Io;
 };
 
 class Router {
  public:
-  void add(http::verb method, std::string pattern, Access access, Handler handler);
+  void add(http::verb method, std::string pattern, Access access, Handler handler, Work work = Work::Io);
   void add_websocket(std::string pattern);
 
   struct Match {

@@ -60,7 +60,7 @@ void register_asset_routes(App& app) {
     Response res = json_response(http::status::created, asset_document(a));
     res.set(http::field::location, "/api/v1/assets/" + a.id);
     return res;
-  });
+  }, Work::Cpu);
   r.add(http::verb::get, "/api/v1/assets", Access::Key, [&app](RequestContext& ctx) {
     json list = json::array();
     for (const auto& a : app.store->list_assets(ctx.principal->scope())) list.push_back(asset_document(a));

@@ -215,7 +215,7 @@ Response compare(App& app, RequestContext& ctx) {
 
 void register_job_routes(App& app) {
   auto& r = app.router;
-  r.add(http::verb::post, "/api/v1/jobs", Access::Key, [&app](RequestContext& c) { return submit_job(app, c); });
+  r.add(http::verb::post, "/api/v1/jobs", Access::Key, [&app](RequestContext& c) { return submit_job(app, c); }, Work::Cpu);
   r.add(http::verb::get, "/api/v1/jobs", Access::Key, [&app](RequestContext& c) { return list_jobs(app, c); });
   r.add(http::verb::get, "/api/v1/jobs/{id}", Access::Key, [&app](RequestContext& c) {
     if (auto body = app.cached_job(*c.principal, c.param("id"))) return text_response(http::status::ok, std::move(*body), "application/json");
@@ -226,8 +226,9 @@ void register_job_routes(App& app) {
   });
   r.add(http::verb::delete_, "/api/v1/jobs/{id}", Access::Key, [&app](RequestContext& c) { return delete_job(app, c); });
   r.add(http::verb::post, "/api/v1/jobs/{id}/cancel", Access::Key, [&app](RequestContext& c) { return cancel_job(app, c); });
-  r.add(http::verb::get, "/api/v1/jobs/{id}/results", Access::Key, [&app](RequestContext& c) { return results(app, c); });
-  r.add(http::verb::get, "/api/v1/jobs/{id}/results.csv", Access::Key, [&app](RequestContext& c) { return results_csv(app, c); });
+  r.add(http::verb::get, "/api/v1/jobs/{id}/results", Access::Key, [&app](RequestContext& c) { return results(app, c); }, Work::Cpu);
+  r.add(http::verb::get, "/api/v1/jobs/{id}/results.csv", Access::Key, [&app](RequestContext& c) { return results_csv(app, c); },
+        Work::Cpu);
   r.add_websocket("/api/v1/jobs/{id}/stream");
   r.add(http::verb::get, "/api/v1/compare", Access::Key, [&app](RequestContext& c) { return compare(app, c); });
 }

@@ -92,7 +92,7 @@ void register_run_routes(App& app) {
     const RunMotion m = load_motion(app, job, n);
     return json_response(http::status::ok, api::timeseries_document(*m.skeleton, m.samples, split_list(ctx.query_value("joints")),
                                                                       split_list(ctx.query_value("fields"))));
-  });
+  }, Work::Cpu);
   r.add(http::verb::get, "/api/v1/jobs/{id}/runs/{run}/motion.bvh", Access::Key, [&app](RequestContext& ctx) {
     const auto job = find_job(app, ctx);
     const int n = run_number(ctx, job);
@@ -104,7 +104,7 @@ void register_run_routes(App& app) {
     Response res = text_response(http::status::ok, api::motion_bvh(*m.skeleton, m.samples), "application/x-bvh");
     res.set(http::field::content_disposition, "attachment; filename=\"" + job.id + "-run" + std::to_string(n) + ".bvh\"");
     return res;
-  });
+  }, Work::Cpu);
   r.add(http::verb::get, "/api/v1/jobs/{id}/runs/{run}/frames", Access::Key, [&app](RequestContext& ctx) {
     const auto job = find_job(app, ctx);
     const int n = run_number(ctx, job);
