@@ -173,7 +173,7 @@ void Dispatcher::on_message(const std::string& job_id, int run, std::string_view
         }
       }
       if (delta > 0) metrics_.add_sim_steps(static_cast<std::uint64_t>(delta));
-      hub_.publish_step(job_id, step, make_message(line));
+      hub_.publish_step(job_id, run, step, make_message(line));
     } else if (type == "task" || type == "frame") {
       enqueue(Record{Record::Kind::Event, job_id, run, std::string(type), line, {}});
     } else if (type == "series") {

@@ -67,5 +67,7 @@ Response validation_response(const std::vector<api::FieldError>& errors, unsigne
 /// Splits "a=1&b=x%20y" into decoded pairs (the last of a repeated name wins).
 std::map<std::string, std::string> parse_query(std::string_view query);
 std::string url_decode(std::string_view s);
+/// "A,B,,C" -> {"A","B","C"} (query lists such as joints=A,B).
+std::vector<std::string> split_list(std::string_view list);
 
 }  // namespace veritas::server

@@ -136,17 +136,15 @@ bool HttpSession::upgrade_stream(Request& request, RequestContext& ctx) {
     if (!j) throw HttpError{http::status::not_found, "Not found", "no job \"" + ctx.param("id") + "\"", {}, std::nullopt};
     return *j;
   }();
-  int every_n = 1;
   std::vector<std::string> objects;
   try {
     const json spec = json::parse(job.spec_json);
-    if (spec.contains("params") && spec["params"].contains("stream")) every_n = spec["params"]["stream"].value("every_n_steps", 1);
     if (spec.contains("scene") && spec["scene"].contains("objects"))
       for (const auto& o : spec["scene"]["objects"]) objects.push_back(o.value("name", ""));
   } catch (const std::exception&) {
   }
-  (void)every_n;  // workers already send at the job's rate; a client may ask for fewer
-  auto ws = std::make_shared<WebSocketSession>(std::move(stream_), app_.hub, app_.metrics, job.id, 1);
+  // Workers send steps at the job's rate; a client may ask for fewer with subscribe.
+  auto ws = std::make_shared<WebSocketSession>(std::move(stream_), app_.hub, app_.metrics, job.id);
   App& app = app_;
   const std::string job_id = job.id;
   std::weak_ptr<WebSocketSession> weak = ws;

@@ -50,8 +50,7 @@ void Metrics::add_gauge(std::string name, std::string help, std::function<GaugeS
   gauges_.push_back({std::move(name), std::move(help), std::move(read)});
 }
 
-double Metrics::rate_per_s(const std::deque<std::pair<std::chrono::steady_clock::time_point, std::uint64_t>>& w,
-                           std::chrono::steady_clock::time_point) {
+double Metrics::rate_per_s(const std::deque<std::pair<std::chrono::steady_clock::time_point, std::uint64_t>>& w) {
   std::uint64_t n = 0;
   for (const auto& [t, k] : w) n += k;
   return static_cast<double>(n) / std::chrono::duration<double>(kWindow).count();
@@ -84,11 +83,11 @@ std::string Metrics::exposition() {
     out += "# HELP veritas_runs_finished_total Runs finished (any outcome).\n# TYPE veritas_runs_finished_total counter\n";
     out += "veritas_runs_finished_total " + std::to_string(runs_finished_) + "\n";
     out += "# HELP veritas_runs_per_second Runs finished per second over the last 10 s.\n# TYPE veritas_runs_per_second gauge\n";
-    out += "veritas_runs_per_second " + number(rate_per_s(runs_window_, now)) + "\n";
+    out += "veritas_runs_per_second " + number(rate_per_s(runs_window_)) + "\n";
     out += "# HELP veritas_sim_steps_total Simulation steps taken by the workers.\n# TYPE veritas_sim_steps_total counter\n";
     out += "veritas_sim_steps_total " + std::to_string(sim_steps_) + "\n";
     out += "# HELP veritas_sim_steps_per_second Simulation steps per second over the last 10 s.\n# TYPE veritas_sim_steps_per_second gauge\n";
-    out += "veritas_sim_steps_per_second " + number(rate_per_s(steps_window_, now)) + "\n";
+    out += "veritas_sim_steps_per_second " + number(rate_per_s(steps_window_)) + "\n";
   }
   out += "# HELP veritas_websocket_clients WebSocket stream clients connected.\n# TYPE veritas_websocket_clients gauge\n";
   out += "veritas_websocket_clients " + std::to_string(websocket_clients.load()) + "\n";

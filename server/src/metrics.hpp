@@ -40,8 +40,7 @@ class Metrics {
     std::string name, help;
     std::function<GaugeSamples()> read;
   };
-  double rate_per_s(const std::deque<std::pair<std::chrono::steady_clock::time_point, std::uint64_t>>& window,
-                    std::chrono::steady_clock::time_point now);
+  static double rate_per_s(const std::deque<std::pair<std::chrono::steady_clock::time_point, std::uint64_t>>& window);
 
   std::mutex mutex_;
   std::map<std::tuple<std::string, std::string, unsigned>, std::uint64_t> requests_;

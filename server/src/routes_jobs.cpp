@@ -24,13 +24,11 @@ HttpError limit_error(const std::string& pointer, const std::string& message) {
 Response submit_job(App& app, RequestContext& ctx) {
   if (app.draining) throw HttpError{http::status::service_unavailable, "Draining", "the server is shutting down", {}, 5.0};
   const json spec = read_json_body(app, ctx);
-  const storage::Scope scope = ctx.principal->scope();
   std::vector<std::string> asset_ids;
   api::AssetResolver resolve = [&](const std::string& id) -> std::optional<std::string> {
     asset_ids.push_back(id);
     return app.assets->path(storage::Scope::tenant(ctx.principal->tenant_id), id);
   };
-  (void)scope;
   const sim::StudySpec study = api::validate_job(spec, resolve);  // DocumentError -> 422 with every pointer
 
   // The server's own limits (each a 422 naming the field and the limit).
@@ -187,15 +185,7 @@ Response results_csv(App& app, RequestContext& ctx) {
 }
 
 Response compare(App& app, RequestContext& ctx) {
-  const std::string list = ctx.query_value("jobs").value_or("");
-  std::vector<std::string> ids;
-  for (std::size_t start = 0; start <= list.size();) {
-    const auto comma = list.find(',', start);
-    const std::string id = list.substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    if (!id.empty()) ids.push_back(id);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
+  const std::vector<std::string> ids = split_list(ctx.query_value("jobs").value_or(""));
   if (ids.size() < 2 || ids.size() > 10)
     throw HttpError{http::status::unprocessable_entity, "Bad query", "compare takes 2 to 10 job ids",
                     {{"/query/jobs", "must list 2 to 10 job ids separated by commas"}}, std::nullopt};

@@ -31,20 +31,6 @@ json run_summary(const storage::RunRecord& r) {
           {"attempts", r.attempts}};
 }
 
-std::vector<std::string> split_list(const std::optional<std::string>& s) {
-  std::vector<std::string> out;
-  if (!s) return out;
-  std::size_t start = 0;
-  while (start <= s->size()) {
-    const auto comma = s->find(',', start);
-    std::string item = s->substr(start, comma == std::string::npos ? std::string::npos : comma - start);
-    if (!item.empty()) out.push_back(item);
-    if (comma == std::string::npos) break;
-    start = comma + 1;
-  }
-  return out;
-}
-
 struct RunMotion {
   StoredStudy study;
   std::vector<api::MotionSample> samples;
@@ -90,8 +76,8 @@ void register_run_routes(App& app) {
     const auto job = find_job(app, ctx);
     const int n = run_number(ctx, job);
     const RunMotion m = load_motion(app, job, n);
-    return json_response(http::status::ok, api::timeseries_document(*m.skeleton, m.samples, split_list(ctx.query_value("joints")),
-                                                                      split_list(ctx.query_value("fields"))));
+    return json_response(http::status::ok, api::timeseries_document(*m.skeleton, m.samples, split_list(ctx.query_value("joints").value_or("")),
+                                                                      split_list(ctx.query_value("fields").value_or(""))));
   }, Work::Cpu);
   r.add(http::verb::get, "/api/v1/jobs/{id}/runs/{run}/motion.bvh", Access::Key, [&app](RequestContext& ctx) {
     const auto job = find_job(app, ctx);

@@ -63,7 +63,7 @@ void StreamHub::unsubscribe(const std::string& job_id, const StreamSubscriber* s
                    c->members.end());
 }
 
-void StreamHub::publish_step(const std::string& job_id, long step, const Message& message) {
+void StreamHub::publish_step(const std::string& job_id, int run, long step, const Message& message) {
   std::shared_ptr<Channel> c;
   {
     std::lock_guard lock(mutex_);
@@ -71,7 +71,7 @@ void StreamHub::publish_step(const std::string& job_id, long step, const Message
     if (it == channels_.end()) return;  // nobody watches
     c = it->second;
   }
-  for (const auto& s : c->snapshot()) s->offer_step(message, step);
+  for (const auto& s : c->snapshot()) s->offer_step(message, run, step);
 }
 
 void StreamHub::publish_lifecycle(const std::string& job_id, const Message& message, const std::function<void()>& store) {

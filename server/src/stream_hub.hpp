@@ -22,7 +22,7 @@ class StreamSubscriber {
  public:
   virtual ~StreamSubscriber() = default;
   /// A step message of `run` at `step`: may be dropped.
-  virtual void offer_step(const Message& message, long step) = 0;
+  virtual void offer_step(const Message& message, int run, long step) = 0;
   /// Never dropped.
   virtual void deliver(const Message& message) = 0;
   /// The job ended: send what is queued, then close normally.
@@ -42,7 +42,7 @@ class StreamHub {
                  const std::function<Replay()>& replay);
   void unsubscribe(const std::string& job_id, const StreamSubscriber* subscriber);
 
-  void publish_step(const std::string& job_id, long step, const Message& message);
+  void publish_step(const std::string& job_id, int run, long step, const Message& message);
   /// Stores (with `store`, under the lifecycle lock) and delivers a lifecycle message.
   void publish_lifecycle(const std::string& job_id, const Message& message, const std::function<void()>& store);
   /// Several at once (one store call, one commit).

@@ -10,9 +10,8 @@ namespace veritas::server {
 namespace beast = boost::beast;
 namespace websocket = beast::websocket;
 
-WebSocketSession::WebSocketSession(beast::tcp_stream stream, StreamHub& hub, Metrics& metrics, std::string job_id,
-                                   int every_n_steps)
-    : ws_(std::move(stream)), hub_(hub), metrics_(metrics), job_id_(std::move(job_id)), every_n_steps_(every_n_steps) {
+WebSocketSession::WebSocketSession(beast::tcp_stream stream, StreamHub& hub, Metrics& metrics, std::string job_id)
+    : ws_(std::move(stream)), hub_(hub), metrics_(metrics), job_id_(std::move(job_id)) {
   ++metrics_.websocket_clients;
 }
 
@@ -63,13 +62,10 @@ void WebSocketSession::on_read(beast::error_code ec, std::size_t) {
   read_next();
 }
 
-void WebSocketSession::offer_step(const Message& message, long step) {
-  boost::asio::post(ws_.get_executor(), [self = shared_from_this(), message, step] {
+void WebSocketSession::offer_step(const Message& message, int run, long step) {
+  boost::asio::post(ws_.get_executor(), [self = shared_from_this(), message, run, step] {
     if (self->closed_ || self->finishing_) return;
-    // The run number leads the message: {"type":"step","run":K,...}; a new run resets the pacing.
-    const auto run_at = message->find("\"run\":");
-    const int run = run_at == std::string::npos ? 0 : std::atoi(message->c_str() + run_at + 6);
-    if (run != self->last_run_) {
+    if (run != self->last_run_) {  // a new run resets the pacing
       self->last_run_ = run;
       self->last_step_sent_ = -1000000000;
     }

@@ -20,14 +20,13 @@ class WebSocketSession : public StreamSubscriber, public std::enable_shared_from
  public:
   static constexpr std::size_t kMaxQueuedSteps = 64;
 
-  WebSocketSession(boost::beast::tcp_stream stream, StreamHub& hub, Metrics& metrics, std::string job_id,
-                   int every_n_steps);
+  WebSocketSession(boost::beast::tcp_stream stream, StreamHub& hub, Metrics& metrics, std::string job_id);
   ~WebSocketSession() override;
 
   /// Accepts the upgrade; `on_open` runs once the handshake is done (it subscribes to the hub).
   void run(boost::beast::http::request<boost::beast::http::string_body> request, std::function<void()> on_open);
 
-  void offer_step(const Message& message, long step) override;
+  void offer_step(const Message& message, int run, long step) override;
   void deliver(const Message& message) override;
   void finish() override;
 
