@@ -134,6 +134,12 @@ sim::StudySpec make_study(const Job& job, const AssetResolver& assets) {
   s.params.seed = job.params.seed;
   s.params.max_sim_time_s = job.params.max_sim_time_s;
   s.params.collision = job.params.collision;
+  switch (job.params.planner) {
+    case Planner::RrtConnect: s.params.planner = sim::PlannerKind::RrtConnect; break;
+    case Planner::Rrt: s.params.planner = sim::PlannerKind::Rrt; break;
+    case Planner::Prm: s.params.planner = sim::PlannerKind::Prm; break;
+    case Planner::None: s.params.planner = std::nullopt; break;
+  }
   if (errors.empty() && s.users.size() == job.user_models.size())
     for (const sim::SimulationError& e : sim::study_errors(s)) errors.add(e.field(), message_of(e, e.field()));
   errors.throw_if_any();

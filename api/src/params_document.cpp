@@ -8,7 +8,7 @@ using nlohmann::json;
 
 namespace {
 
-constexpr std::array<std::string_view, 3> kPlanners = {"rrt-connect", "rrt", "prm"};
+constexpr std::array<std::string_view, 4> kPlanners = {"rrt-connect", "rrt", "prm", "none"};
 constexpr std::array<std::string_view, 3> kEyes = {"both", "left", "right"};
 
 template <class T>

@@ -53,6 +53,13 @@ json metrics_to_json(const sim::HumanFactorMetrics& m) {
           {"rom_torque_comfort", m.rom_torque_comfort}};
 }
 
+json collisions_to_json(const sim::UnintendedCollisions& c) {
+  json contacts = json::array();
+  for (const sim::UnintendedContact& x : c.contacts)
+    contacts.push_back({{"bone", x.bone}, {"object", x.object}, {"count", x.count}, {"first_s", x.first_s}, {"time_s", x.time_s}, {"max_depth_m", x.max_depth_m}});
+  return {{"count", c.count}, {"time_s", c.time_s}, {"max_depth_m", c.max_depth_m}, {"contacts", std::move(contacts)}};
+}
+
 json results_summary(const sim::StudyResult& study, const std::vector<const sim::Skeleton*>& skeletons, const std::string& job,
                      const std::string& status) {
   json users = json::array();
@@ -61,7 +68,7 @@ json results_summary(const sim::StudyResult& study, const std::vector<const sim:
   for (std::size_t u = 0; u < study.users.size(); ++u) {
     const sim::UserRuns& ur = study.users[u];
     const sim::Skeleton& skeleton = *skeletons.at(u);
-    std::vector<double> durations;
+    std::vector<double> durations, collision_counts, collision_times, collision_depths;
     int succeeded = 0;
     std::vector<std::string> paths;
     std::map<std::string, std::vector<double>> task_durations;
@@ -70,6 +77,9 @@ json results_summary(const sim::StudyResult& study, const std::vector<const sim:
     for (std::size_t r = 0; r < ur.runs.size(); ++r) {
       const sim::RunResult& run = ur.runs[r];
       durations.push_back(run.duration_s);
+      collision_counts.push_back(run.collisions.count);
+      collision_times.push_back(run.collisions.time_s);
+      collision_depths.push_back(run.collisions.max_depth_m);
       succeeded += run.succeeded ? 1 : 0;
       estimated = estimated || run.torques_estimated;
       for (const sim::TaskStatus& t : run.tasks) {
@@ -111,6 +121,8 @@ json results_summary(const sim::StudyResult& study, const std::vector<const sim:
                      {"runs", ur.runs.size()},
                      {"success_rate", runs > 0 ? succeeded / runs : 0.0},
                      {"duration_s", mean_sd_of(durations)},
+                     {"collisions",
+                      {{"count", mean_sd_of(collision_counts)}, {"time_s", mean_sd_of(collision_times)}, {"max_depth_m", mean_sd_of(collision_depths)}}},
                      {"tasks", tasks},
                      {"failures", failures},
                      {"reference_arm", side_name(arm)},
@@ -154,6 +166,8 @@ json run_document(const sim::StudyResult& study, const sim::Skeleton& skeleton, 
           {"duration_s", r.duration_s},
           {"steps", r.steps},
           {"torques_estimated", r.torques_estimated},
+          {"collisions", collisions_to_json(r.collisions)},
+          {"planned_motions", r.planned_motions},
           {"reference_arm", side_name(r.reference_arm)},
           {"placement", placement_to_json(ur.placement, ur.placement_overridden, skeleton)},
           {"tasks", tasks},

@@ -139,6 +139,37 @@ sim::JointHumanFactors joints_of(const json& v, const std::string& pointer) {
   return out;
 }
 
+json collisions_json(const sim::UnintendedCollisions& c) {
+  json contacts = json::array();
+  for (const sim::UnintendedContact& x : c.contacts)
+    contacts.push_back({{"bone", x.bone}, {"object", x.object}, {"count", x.count}, {"first_s", real(x.first_s)}, {"time_s", real(x.time_s)},
+                        {"max_depth_m", real(x.max_depth_m)}});
+  return {{"count", c.count}, {"time_s", real(c.time_s)}, {"max_depth_m", real(c.max_depth_m)}, {"contacts", std::move(contacts)}};
+}
+
+sim::UnintendedCollisions collisions_of(const json& v, const std::string& p) {
+  sim::UnintendedCollisions c;
+  auto count = [](const json& x, const std::string& q) { return static_cast<int>(integer_of(x, q, 0, std::numeric_limits<int>::max())); };
+  c.count = field(v, "count", p, count);
+  c.time_s = field(v, "time_s", p, real_of);
+  c.max_depth_m = field(v, "max_depth_m", p, real_of);
+  field(v, "contacts", p, [&](const json& a, const std::string& q) {
+    for (std::size_t i = 0; i < array_of(a, q).size(); ++i) {
+      const std::string qi = pointer_append(q, i);
+      sim::UnintendedContact x;
+      x.bone = field(a[i], "bone", qi, string_of);
+      x.object = field(a[i], "object", qi, string_of);
+      x.count = field(a[i], "count", qi, count);
+      x.first_s = field(a[i], "first_s", qi, real_of);
+      x.time_s = field(a[i], "time_s", qi, real_of);
+      x.max_depth_m = field(a[i], "max_depth_m", qi, real_of);
+      c.contacts.push_back(std::move(x));
+    }
+    return 0;
+  });
+  return c;
+}
+
 }  // namespace
 
 json run_result_to_json(const sim::RunResult& r) {
@@ -173,6 +204,8 @@ json run_result_to_json(const sim::RunResult& r) {
           {"per_task", std::move(per_task)},
           {"reference_arm", std::string(kSides[static_cast<std::size_t>(r.reference_arm)])},
           {"torques_estimated", r.torques_estimated},
+          {"collisions", collisions_json(r.collisions)},
+          {"planned_motions", r.planned_motions},
           {"notes", r.notes}};
 }
 
@@ -243,6 +276,10 @@ sim::RunResult run_result_from_json(const json& d) {
   if (side == kSides.end()) fail("/reference_arm", "unknown side \"" + arm + "\" (valid: center, left, right)");
   r.reference_arm = static_cast<sim::Side>(side - kSides.begin());
   r.torques_estimated = field(d, "torques_estimated", p, bool_of);
+  // Runs stored before collisions and planning were recorded have neither: none recorded.
+  if (d.contains("collisions")) r.collisions = field(d, "collisions", p, collisions_of);
+  if (d.contains("planned_motions"))
+    r.planned_motions = static_cast<int>(field(d, "planned_motions", p, [](const json& x, const std::string& q) { return integer_of(x, q, 0, std::numeric_limits<int>::max()); }));
   r.notes = field(d, "notes", p, strings_of);
   return r;
 }

@@ -562,7 +562,7 @@ TEST(ParamsDocument, BadLevelTimeStepPlannerAndEyesAreEachNamed) {
   EXPECT_EQ(errors.size(), 4u) << dump(errors);
   expect_error(errors, "/params/level", "must be an integer in 0..2, got 3");
   expect_error(errors, "/params/time_step_s", "must be a number > 0 and <= 0.05 s, got 0");
-  expect_error(errors, "/params/planner", "unknown planner \"astar\" (valid: rrt-connect, rrt, prm)");
+  expect_error(errors, "/params/planner", "unknown planner \"astar\" (valid: rrt-connect, rrt, prm, none)");
   expect_error(errors, "/params/vision/eyes", "unknown eyes \"middle\" (valid: both, left, right)");
 }
 

@@ -150,6 +150,20 @@ std::vector<CollisionPair> PhysicsWorld::collisions(CollisionFilter filter) {
   apply_collision_bits();
   dSpaceCollide(space_, this, &PhysicsWorld::query_callback);
   query_out_ = nullptr;
+  return merge_pairs(std::move(out));
+}
+
+std::vector<CollisionPair> PhysicsWorld::collisions_of(std::span<const dGeomID> geoms, CollisionFilter filter) {
+  std::vector<CollisionPair> out;
+  query_out_ = &out;
+  query_filter_ = filter;
+  apply_collision_bits();
+  for (dGeomID g : geoms) dSpaceCollide2(g, reinterpret_cast<dGeomID>(space_), this, &PhysicsWorld::query_callback);
+  query_out_ = nullptr;
+  return merge_pairs(std::move(out));
+}
+
+std::vector<CollisionPair> PhysicsWorld::merge_pairs(std::vector<CollisionPair> out) {
   // One entry per pair of owners (an owner may have several geoms).
   std::sort(out.begin(), out.end(), [](const CollisionPair& x, const CollisionPair& y) {
     return std::tie(x.owner_a, x.owner_b) < std::tie(y.owner_a, y.owner_b);

@@ -284,23 +284,24 @@ int PlanningSpace::check_count(std::span<const double> a, std::span<const double
 }
 
 StateValidityFn world_validity(const Skeleton& skeleton, const PlanningSpace& space, const IkChain& chain,
-                               HumanoidBody& body, PhysicsWorld& world, Configuration base) {
-  // Owner ids of the bones below the chain's root joint (the bodies the chain moves).
-  std::vector<int> moved;
+                               HumanoidBody& body, PhysicsWorld& world, Configuration base,
+                               std::vector<std::pair<int, int>> allowed) {
+  // The geoms of the bones below the chain's root joint (the bodies the chain moves): only their
+  // pairs can change with the chain's angles, so only they are tested against the space.
+  std::vector<dGeomID> moved;
   std::vector<int> stack{joint_at(skeleton, chain.root_joint).child_bone};
   while (!stack.empty()) {
     const int b = stack.back();
     stack.pop_back();
-    moved.push_back(body.owner_id(b));
+    if (body.geom(b) != nullptr) moved.push_back(body.geom(b));
     for (int j : bone_at(skeleton, b).child_joints) stack.push_back(joint_at(skeleton, j).child_bone);
   }
-  std::sort(moved.begin(), moved.end());
-  return [&body, &world, &space, moved = std::move(moved), c = std::move(base)](std::span<const double> q) mutable {
+  std::sort(allowed.begin(), allowed.end());
+  return [&body, &world, &space, moved = std::move(moved), allowed = std::move(allowed), c = std::move(base)](std::span<const double> q) mutable {
     for (std::size_t d = 0; d < q.size(); ++d) c.dof_angles_rad[static_cast<std::size_t>(space.skeleton_dofs[d])] = q[d];
     body.set_configuration(c);
-    for (const CollisionPair& p : world.collisions(CollisionFilter::Avoidance))
-      if (std::binary_search(moved.begin(), moved.end(), p.owner_a) || std::binary_search(moved.begin(), moved.end(), p.owner_b))
-        return false;
+    for (const CollisionPair& p : world.collisions_of(moved, CollisionFilter::Avoidance))
+      if (!std::binary_search(allowed.begin(), allowed.end(), std::pair<int, int>(p.owner_a, p.owner_b))) return false;
     return true;
   };
 }

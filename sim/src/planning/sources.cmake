@@ -3,6 +3,7 @@
 # hides them behind its Impl), so users of veritas::sim need no OMPL include path.
 target_sources(veritas_sim PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/planning/motion_planner.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/planning/planning_world.cpp
 )
 find_package(ompl REQUIRED CONFIG)
 # Only OMPL's own include directory: OMPL_INCLUDE_DIRS also lists /usr/include, which as a system

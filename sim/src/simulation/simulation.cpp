@@ -7,6 +7,7 @@
 #include "veritas/sim/motion_timing.hpp"
 #include "veritas/sim/newton_euler.hpp"
 #include "veritas/sim/physics_world.hpp"
+#include "veritas/sim/planning_world.hpp"
 #include "veritas/sim/rng.hpp"
 #include "veritas/sim/scene.hpp"
 #include "veritas/sim/scene_validation.hpp"
@@ -40,6 +41,12 @@ constexpr int kMaxTimingIntervals = 100;
 constexpr int kLawsonIterations = 20;
 /// Level 2: a joint whose motors used this share of their limit in a step was saturated then.
 constexpr double kSaturatedLoad = 0.98;
+/// A planned reach is tracked through key postures this far apart (Eq. 40), at most kMaxPlanKeys.
+constexpr double kPlanKeyStepRad = 0.0349065850398865915;  // 2 degrees
+constexpr int kMaxPlanKeys = 120;
+/// A reach whose IK goal posture collides tries this many other IK solutions (from random seeds
+/// within the ranges of motion) for one that reaches the target free.
+constexpr int kGoalAttempts = 12;
 
 const Joint& joint_of(const Skeleton& s, int j) { return s.joints[static_cast<std::size_t>(j)]; }
 
@@ -125,6 +132,19 @@ Configuration initial_configuration(const Skeleton& s, const AvatarPlacement& a)
 }
 
 }  // namespace
+
+MotionPlannerSettings SimulationParameters::default_run_planning() {
+  MotionPlannerSettings s;
+  // The iteration bound, not the time, ends a failing search, so that a run is reproducible on any
+  // machine (motion_planner.hpp); the time bound only guards against a slow machine.
+  s.max_iterations = 20000;
+  s.time_limit_s = 10.0;
+  s.prm_initial_samples = 200;  // per reach: the roadmap is the run's, not shared across runs yet
+  // Shortcuts without B-spline smoothing: with ODE queries smoothing costs 85-96 ms a reach against
+  // 12 ms (docs/planning.md), and the Motion Manager's bell-shaped progress already smooths the motion.
+  s.smooth = false;
+  return s;
+}
 
 // ---- validation ---------------------------------------------------------------------------------
 
@@ -334,6 +354,21 @@ struct Simulation::State : TaskEnvironment {
   };
   std::vector<Watched> watched;
   std::size_t outcomes_seen = 0;
+
+  /// The Collision Avoidance Manager (§3.3.1): a kinematic copy of the world for the planner's
+  /// queries, when reaches are planned (levels 1 and 2, avoidance enabled, a planner named).
+  std::unique_ptr<PlanningWorld> planning;
+  std::map<std::string, PlanningSpace> planning_spaces;  // by ik-chain
+  std::map<std::string, std::string> no_path;          // ik-chain -> why its last reach found no path
+  int planned_motions = 0;
+  /// Unintended collisions: the contacts the avatar starts with (owner pairs: the seat, the floor)
+  /// and, per ik-chain, the hand's bone groups and the objects its last reach or path was for.
+  UnintendedCollisions collisions;
+  std::vector<std::pair<int, int>> resting_contacts;
+  std::vector<char> bone_moved;  // per bone: a motion of the scenario has moved it (its contacts can be collisions)
+  std::vector<dGeomID> moved_geoms;  // their geoms, tested against the space each step
+  std::map<std::string, std::vector<std::pair<BoneGroup, std::string>>> meant_touches;
+  std::vector<Touch> touches;  // this step's, reused
   NewtonEulerSolver timing_solver;             // level 1: motions judged before they run
   std::vector<ExternalLoad> level1_loads;      // this step's, reused
   // add_chain_loads' scratch (it runs every step of a level-1 push or pull).
@@ -372,6 +407,12 @@ struct Simulation::State : TaskEnvironment {
     rates.assign(static_cast<std::size_t>(skeleton.dof_count), 0.0);
     accelerations.assign(static_cast<std::size_t>(skeleton.dof_count), 0.0);
     torques.assign(skeleton.joints.size(), Vec3::Zero());
+    if (level >= 1) {
+      for (const CollisionPair& p : world.collisions(CollisionFilter::Groups)) resting_contacts.emplace_back(p.owner_a, p.owner_b);
+      std::sort(resting_contacts.begin(), resting_contacts.end());
+      if (setup.params.planner && setup.params.collision.avoidance.enabled)
+        planning = std::make_unique<PlanningWorld>(skeleton, setup.scene, setup.params.collision, current);
+    }
   }
 
   double now() const { return static_cast<double>(step_count) * dt; }
@@ -493,6 +534,197 @@ struct Simulation::State : TaskEnvironment {
     return g;
   }
 
+  // ---- the Collision Avoidance Manager (§3.3.1) ----
+  struct PlannedReach {
+    std::vector<Configuration> keys;  ///< the last is the goal (another IK solution when the first collided)
+    double time_scale = 1.0;
+    std::string reason;  ///< why no free path was found; empty when planned
+  };
+
+  /// Per effector of the chain: its bone group (the hand, the foot) with each object of the PoI set.
+  std::vector<std::pair<BoneGroup, std::string>> touches_of(const IkChain& chain, const std::string& poi_set) const {
+    std::vector<std::pair<BoneGroup, std::string>> out;
+    for (const IkChain::Effector& e : chain.effectors)
+      for (const std::string& point : setup.scene.poi_sets[static_cast<std::size_t>(poi_set_index(poi_set))].points)
+        out.emplace_back(skeleton.bones[static_cast<std::size_t>(e.bone)].group, point.substr(0, point.find('/')));
+    return out;
+  }
+  bool meant_touch(BoneGroup group, std::string_view object) const {
+    for (const auto& [chain, list] : meant_touches)
+      for (const auto& [g, o] : list)
+        if (g == group && o == object) return true;
+    return std::any_of(held.begin(), held.end(), [&](const Held& h) { return skeleton.bones[static_cast<std::size_t>(h.bone)].group == group && h.object == object; });
+  }
+
+  const PlanningSpace& planning_space(const IkChain& chain) {
+    auto it = planning_spaces.find(chain.name);
+    if (it == planning_spaces.end()) it = planning_spaces.emplace(chain.name, PlanningSpace::for_chain(skeleton, chain)).first;
+    return it->second;
+  }
+  static std::vector<double> chain_values(const PlanningSpace& space, const Configuration& c) {
+    std::vector<double> q;
+    for (int d : space.skeleton_dofs) q.push_back(c.dof_angles_rad[static_cast<std::size_t>(d)]);
+    return q;
+  }
+
+  /// The owner pairs a motion of the chain may make: its hand on what it reaches for or holds, and
+  /// the contacts it has where it starts (leaving a surface the arm rests on is no collision).
+  std::vector<std::pair<int, int>> allowed_contacts(const IkChain& chain, const std::string& poi_set, const Configuration& start) {
+    std::vector<std::pair<int, int>> out;
+    auto allow = [&](int a, int b) { out.emplace_back(std::min(a, b), std::max(a, b)); };
+    const std::vector<int> moved = bones_moved_by(skeleton, chain);
+    auto group_of = [&](int b) { return skeleton.bones[static_cast<std::size_t>(b)].group; };
+    for (const auto& [group, object] : touches_of(chain, poi_set))
+      for (int b : moved)
+        if (group_of(b) == group) allow(planning->bone_owner(b), planning->object_owner(object));
+    for (const Held& h : held)
+      for (int b : moved)
+        if (group_of(b) == group_of(h.bone)) allow(planning->bone_owner(b), planning->object_owner(h.object));
+    for (const CollisionPair& p : planning->chain_collisions(chain, start)) allow(p.owner_a, p.owner_b);
+    return out;
+  }
+
+  std::string describe_blocking(const IkChain& chain, const Configuration& c, const std::vector<std::pair<int, int>>& allowed) {
+    std::string out;
+    for (const CollisionPair& p : planning->chain_collisions(chain, c)) {
+      if (std::find(allowed.begin(), allowed.end(), std::pair<int, int>(p.owner_a, p.owner_b)) != allowed.end()) continue;
+      auto name = [&](int owner) {
+        const int b = planning->bone_of_owner(owner);
+        return b >= 0 ? skeleton.bones[static_cast<std::size_t>(b)].name : "'" + planning->object_of_owner(owner) + "'";
+      };
+      out += (out.empty() ? "" : ", ") + name(p.owner_a) + " with " + name(p.owner_b);
+    }
+    return out;
+  }
+
+  /// A collision-free path of the chain from `start` to the IK goal (§3.3.1), as equally spaced key
+  /// postures (Eq. 40), and how much longer the effectors travel along it than along the straight
+  /// joint motion: the target time grows by that (a detour takes longer; never shorter than the
+  /// straight motion's time).
+  PlannedReach plan_reach(const IkChain& chain, const std::string& poi_set, const Configuration& start, const Configuration& goal) {
+    PlannedReach out;
+    Configuration from = start, to = goal;
+    if (level == 2) {  // the motors' command, where the body stands now
+      from.root_position_m = to.root_position_m = current.root_position_m;
+      from.root_orientation = to.root_orientation = current.root_orientation;
+    }
+    planning->sync(*scene);
+    const PlanningSpace& space = planning_space(chain);
+    std::vector<std::pair<int, int>> allowed = allowed_contacts(chain, poi_set, from);
+    Configuration goal_free = goal;
+    if (!describe_blocking(chain, to, allowed).empty()) {
+      // The IK posture puts a finger into the door beside the handle, say: look for a free posture
+      // that reaches the same targets, from random seeds within the ranges of motion (§3.3.1: the
+      // goal must itself be free).
+      const std::vector<Vec3> targets_m = targets(chain, poi_set, scene->poi_set_positions(poi_set));
+      for (int attempt = 0; attempt < kGoalAttempts; ++attempt) {
+        Configuration c = start;
+        for (std::size_t d = 0; d < space.skeleton_dofs.size(); ++d)
+          c.dof_angles_rad[static_cast<std::size_t>(space.skeleton_dofs[d])] = rng.uniform(space.lower_rad[d], space.upper_rad[d]);
+        if (!ik.solve(chain.name, c, IkGoal{targets_m, std::nullopt}, rng).reached) continue;
+        Configuration probe = c;
+        probe.root_position_m = to.root_position_m;
+        probe.root_orientation = to.root_orientation;
+        if (!describe_blocking(chain, probe, allowed).empty()) continue;
+        goal_free = c;
+        to = probe;
+        break;
+      }
+    }
+    MotionPlannerSettings settings = setup.params.planning;
+    settings.kind = *setup.params.planner;
+    settings.seed = rng.next();
+    MotionPlanner planner(space, planning->validity(space, chain, from, allowed), settings);
+    const std::vector<double> a = chain_values(space, from), b = chain_values(space, to);
+    const PlanResult r = planner.plan(a, b, poi_set);
+    if (!r.solved()) {
+      out.reason = r.reason;
+      const std::string blocking = describe_blocking(chain, r.status == PlanResult::Status::InvalidStart ? from : to, allowed);
+      if (r.status != PlanResult::Status::NoPath && !blocking.empty()) out.reason += " (" + blocking + ")";
+      return out;
+    }
+    ++planned_motions;
+    // Equally spaced keys along the path: the Motion Manager passes keys at equal shares of progress.
+    std::vector<double> along{0.0};
+    for (std::size_t i = 1; i < r.waypoints.size(); ++i) along.push_back(along.back() + space.distance(r.waypoints[i - 1], r.waypoints[i]));
+    const double length = along.back();
+    const int segments = std::clamp(static_cast<int>(std::ceil(length / kPlanKeyStepRad)), 1, kMaxPlanKeys);
+    auto key_at = [&](const Configuration& base, std::span<const double> q) {
+      Configuration c = base;
+      for (std::size_t d = 0; d < q.size(); ++d) c.dof_angles_rad[static_cast<std::size_t>(space.skeleton_dofs[d])] = q[d];
+      return c;
+    };
+    out.keys.push_back(start);
+    std::vector<double> q(a.size());
+    std::size_t w = 1;
+    for (int i = 1; i < segments; ++i) {
+      const double s = length * i / segments;
+      while (w + 1 < r.waypoints.size() && along[w] < s) ++w;
+      const double span = along[w] - along[w - 1];
+      const double u = span > 0.0 ? std::clamp((s - along[w - 1]) / span, 0.0, 1.0) : 1.0;
+      for (std::size_t d = 0; d < q.size(); ++d) q[d] = r.waypoints[w - 1][d] + u * (r.waypoints[w][d] - r.waypoints[w - 1][d]);
+      out.keys.push_back(key_at(start, q));
+    }
+    out.keys.push_back(goal_free);
+    // The effectors' travel along the keys against along the straight joint motion (as many samples).
+    double planned_m = 0.0, straight_m = 0.0;
+    std::vector<Vec3> last_planned = effector_positions(chain, out.keys.front()), last_straight = last_planned;
+    for (int i = 1; i <= segments; ++i) {
+      const double u = static_cast<double>(i) / segments;
+      for (std::size_t d = 0; d < q.size(); ++d) q[d] = a[d] + u * (b[d] - a[d]);
+      const std::vector<Vec3> p = effector_positions(chain, out.keys[static_cast<std::size_t>(i)]);
+      const std::vector<Vec3> l = effector_positions(chain, key_at(start, q));
+      for (std::size_t e = 0; e < p.size(); ++e) {
+        planned_m += (p[e] - last_planned[e]).norm();
+        straight_m += (l[e] - last_straight[e]).norm();
+      }
+      last_planned = p;
+      last_straight = l;
+    }
+    out.time_scale = straight_m > 1e-9 ? std::max(1.0, planned_m / straight_m) : 1.0;
+    return out;
+  }
+
+  std::string planning_failure(const std::string& chain) override {
+    const auto it = no_path.find(chain);
+    return it == no_path.end() ? std::string() : it->second;
+  }
+
+  void mark_moved(int bone) {
+    if (bone_moved.empty()) bone_moved.assign(skeleton.bones.size(), 0);
+    if (bone_moved[static_cast<std::size_t>(bone)]) return;  // and so is everything below it
+    bone_moved[static_cast<std::size_t>(bone)] = 1;
+    if (body && body->geom(bone) != nullptr) moved_geoms.push_back(body->geom(bone));
+    for (int j : skeleton.bones[static_cast<std::size_t>(bone)].child_joints) mark_moved(skeleton.joints[static_cast<std::size_t>(j)].child_bone);
+  }
+
+  /// This step's contacts of the avatar with objects it was not meant to touch (levels 1 and 2):
+  /// every pair the groups let collide that has a body part some motion of the scenario moved, less
+  /// the contacts it started with, the feet on a floor, and the hands on what they reach for, push,
+  /// pull or hold. Parts no motion moved only rest where they were placed (a level-2 thigh settling
+  /// on the seat it sits on is support, not a collision).
+  void observe_collisions() {
+    touches.clear();
+    const int first_bone = body->owner_id(0);
+    const int bones = static_cast<int>(skeleton.bones.size());
+    for (const CollisionPair& p : world.collisions_of(moved_geoms, CollisionFilter::Groups)) {
+      const bool a_bone = p.owner_a >= first_bone && p.owner_a < first_bone + bones;
+      const bool b_bone = p.owner_b >= first_bone && p.owner_b < first_bone + bones;
+      if (a_bone == b_bone) continue;  // body part against body part, or object against object
+      const int bone = (a_bone ? p.owner_a : p.owner_b) - first_bone;
+      if (bone_moved.empty() || !bone_moved[static_cast<std::size_t>(bone)]) continue;
+      const int object = (a_bone ? p.owner_b : p.owner_a) - Scene::kOwnerBase;
+      if (object < 0 || object >= static_cast<int>(setup.scene.objects.size())) continue;
+      if (std::binary_search(resting_contacts.begin(), resting_contacts.end(), std::pair<int, int>(p.owner_a, p.owner_b))) continue;
+      const ObjectDescription& o = setup.scene.objects[static_cast<std::size_t>(object)];
+      const Bone& b = skeleton.bones[static_cast<std::size_t>(bone)];
+      if (o.kind == ObjectKind::Floor && (b.group == BoneGroup::LeftFoot || b.group == BoneGroup::RightFoot)) continue;
+      if (meant_touch(b.group, o.name)) continue;
+      touches.push_back({b.name, o.name, p.depth_m});
+    }
+    collisions.observe(now(), dt, touches);
+  }
+
   void perform(const TaskResult& x) override {
     const double t = now();
     switch (x.type) {
@@ -500,7 +732,21 @@ struct Simulation::State : TaskEnvironment {
         if (level == 0) return;  // data comparison: nothing moves
         const IkChain& chain = ik.chain(x.ik_chain);
         const Configuration target = solve(chain, targets(chain, x.poi_set, scene->poi_set_positions(x.poi_set)), motion.commanded());
-        const int id = motion.start(chain.joints, {motion.commanded(), target}, x.duration_s, t, reach_goal(x.ik_chain, x.poi_set, target));
+        meant_touches[x.ik_chain] = touches_of(chain, x.poi_set);
+        no_path.erase(x.ik_chain);
+        std::vector<Configuration> keys = {motion.commanded(), target};
+        double duration_s = x.duration_s;
+        if (planning) {
+          PlannedReach plan = plan_reach(chain, x.poi_set, keys.front(), target);
+          if (!plan.reason.empty()) {  // nothing moves: the task's failure rule reports no_path
+            no_path[x.ik_chain] = plan.reason;
+            return;
+          }
+          keys = std::move(plan.keys);
+          duration_s *= plan.time_scale;
+        }
+        const Configuration goal = keys.back();
+        const int id = motion.start(chain.joints, std::move(keys), duration_s, t, reach_goal(x.ik_chain, x.poi_set, goal));
         started(id, {x.ik_chain}, nullptr);
         return;
       }
@@ -519,7 +765,10 @@ struct Simulation::State : TaskEnvironment {
         started(motion.start(pose_joints(x.pose), {motion.commanded(), pose_target(x.pose)}, x.duration_s, t), {}, nullptr);
         return;
       }
-      case R::FollowPoiSetPath: follow_path(x, t); return;
+      case R::FollowPoiSetPath:
+        meant_touches[x.ik_chain] = touches_of(ik.chain(x.ik_chain), x.poi_set);
+        follow_path(x, t);
+        return;
       case R::AttachBoneToMoveable: {
         if (level == 0) return;  // nothing moves
         int bone = skeleton.find_bone(x.bone);
@@ -818,6 +1067,7 @@ struct Simulation::State : TaskEnvironment {
   /// A motion has started (on these chains): at level 1 it is timed by inverse dynamics along its
   /// path (motion_timing.hpp), at level 2 its joints are watched for saturation.
   void started(int id, std::vector<std::string> chains, const Follow* follow) {
+    for (int j : motion.joints(id)) mark_moved(skeleton.joints[static_cast<std::size_t>(j)].child_bone);
     for (const std::string& c : chains) saturated.erase(c);
     if (level == 2) watched.push_back({id, std::move(chains), motion.joints(id), {}});
     if (level == 1) time_level1_motion(id, chains, follow);
@@ -1022,6 +1272,7 @@ struct Simulation::State : TaskEnvironment {
       }
     }
     ++step_count;
+    if (level >= 1) observe_collisions();
     motion.observe(now(), current);
     if (level == 2) record_saturation();
     follows.erase(std::remove_if(follows.begin(), follows.end(), [&](const Follow& f) { return !motion.running(f.motion); }), follows.end());
@@ -1067,7 +1318,12 @@ struct Simulation::State : TaskEnvironment {
     } else {
       r.notes.push_back("level 0: data comparison only; no motion, no metrics");
     }
-    r.notes.push_back("motions are straight interpolations between IK key postures: the collision-avoiding motion planner has not landed");
+    r.collisions = collisions;
+    r.planned_motions = planned_motions;
+    if (level >= 1 && !planning)
+      r.notes.push_back(setup.params.planner ? "collision avoidance is off (params.collision.avoidance.enabled): reaches go straight between IK key postures"
+                                             : "params.planner is none: reaches go straight between IK key postures");
+    if (planning) r.notes.push_back("reaches are planned collision-free (" + std::string(planner_name(*setup.params.planner)) + "); poses and object-following paths go straight between key postures");
     return r;
   }
 };

@@ -6,4 +6,5 @@ target_sources(veritas_sim PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation/simulation.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation/study.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation/dependency_tree.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation/unintended_collisions.cpp
 )

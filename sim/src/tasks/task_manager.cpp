@@ -355,6 +355,12 @@ void TaskManager::apply(int node, int rule, const TaskResult& x, double time_s, 
       nodes_[static_cast<std::size_t>(node)].rules[static_cast<std::size_t>(find_rule(node, x.rule, rule))].state = x.state;
       return;
     case R::ReportFailure_CannotReach:
+      // A reach the planner found no free path for did not move: the obstacle, not the arm, failed it.
+      if (const std::string why = env.planning_failure(x.ik_chain); !why.empty()) {
+        failures_.push_back({path, "no_path", env.effectors_distance_to_poi_set_m(x.ik_chain, x.poi_set), x.message.empty() ? why : x.message + ": " + why,
+                             time_s, ""});
+        return;
+      }
       failures_.push_back({path, "cannot_reach", env.effectors_distance_to_poi_set_m(x.ik_chain, x.poi_set), x.message, time_s,
                            env.saturated_joint(x.ik_chain)});
       return;

@@ -15,7 +15,7 @@
 
 namespace veritas::api {
 
-enum class Planner { RrtConnect, Rrt, Prm };  ///< OMPL's RRTConnect, RRT, PRM
+enum class Planner { RrtConnect, Rrt, Prm, None };  ///< OMPL's RRTConnect, RRT, PRM; none: straight motions
 enum class Eyes { Both, Left, Right };
 
 struct StreamParams {

@@ -14,6 +14,8 @@ namespace veritas::api {
 /// {"mean_torque_nm","angular_impulse_nms","energy_j","rom_comfort","rom_torque_comfort"} of one
 /// joint or body location in one run.
 nlohmann::json metrics_to_json(const sim::HumanFactorMetrics& metrics);
+/// A run's unintended collisions (CONTRACT §4 `collisions`): count, time_s, max_depth_m and the contacts per bone and object.
+nlohmann::json collisions_to_json(const sim::UnintendedCollisions& collisions);
 
 /// Where a user's runs started (UserRuns::placement), for the results:
 /// {"root":{"position":[x,y,z],"height_given","heading_deg","fixed"},"initial_pose":"standing"|"seated"|"custom",

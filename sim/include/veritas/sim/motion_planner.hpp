@@ -36,6 +36,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace veritas::sim {
@@ -81,10 +82,12 @@ using StateValidityFn = std::function<bool(std::span<const double> chain_dofs_ra
 /// PhysicsWorld::collisions(CollisionFilter::Avoidance) reports no pair with a body the chain
 /// moves, so params.collision's groups, exclusions and avoidance switches decide (a collision of
 /// bones the chain does not move, already there in `base`, does not block the chain). The bodies
-/// stay in the last posture checked: the caller poses them again after planning. The references
-/// must outlive the function.
+/// stay in the last posture checked: the caller poses them again after planning. The owner pairs in
+/// `allowed` (each with first < second) never block: contacts the motion is meant to make (the
+/// hand on the object it reaches for). The references must outlive the function.
 StateValidityFn world_validity(const Skeleton& skeleton, const PlanningSpace& space, const IkChain& chain,
-                               HumanoidBody& body, PhysicsWorld& world, Configuration base);
+                               HumanoidBody& body, PhysicsWorld& world, Configuration base,
+                               std::vector<std::pair<int, int>> allowed = {});
 
 struct MotionPlannerSettings {
   PlannerKind kind = PlannerKind::RrtConnect;

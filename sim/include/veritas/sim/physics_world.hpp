@@ -12,6 +12,7 @@
 #include <deque>
 #include <set>
 #include <utility>
+#include <span>
 #include <vector>
 
 namespace veritas::sim {
@@ -78,6 +79,10 @@ class PhysicsWorld {
   /// The registered elements in collision now, whatever their bodies' state (kinematic or dynamic),
   /// filtered as asked; pairs of one owner, excluded pairs and bodies joined by a joint never count.
   std::vector<CollisionPair> collisions(CollisionFilter filter = CollisionFilter::Avoidance);
+  /// As collisions(), only the pairs with at least one of these geoms (each tested against the
+  /// space: dSpaceCollide2), for what a few moving bodies touch without the space's whole pass. A pair
+  /// of two listed geoms is found from both sides: its contact points count twice.
+  std::vector<CollisionPair> collisions_of(std::span<const dGeomID> geoms, CollisionFilter filter = CollisionFilter::Avoidance);
 
   /// ODE geoms of two registered elements touch (narrow phase only, no contact joints).
   static bool touching(dGeomID a, dGeomID b);
@@ -103,6 +108,8 @@ class PhysicsWorld {
   std::vector<CollisionPair> step_pairs_;
   std::vector<CollisionPair>* query_out_ = nullptr;
   CollisionFilter query_filter_ = CollisionFilter::Avoidance;
+  /// One entry per pair of owners (contacts summed, deepest kept).
+  static std::vector<CollisionPair> merge_pairs(std::vector<CollisionPair> pairs);
   std::deque<GeomInfo> infos_;  // stable addresses for dGeomSetData
   std::set<std::pair<int, int>> excluded_;
   CollisionFlags bits_for_;  // the flags the geoms' bits were computed for

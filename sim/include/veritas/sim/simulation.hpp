@@ -11,13 +11,20 @@
 // kinematic (poses set, torques estimated by Newton-Euler from the motion, flagged so); 2 is
 // dynamic (inverse dynamics on ODE, torques measured from the joints' feedback).
 //
-// Motions go straight between key postures (IK solutions along the path): no collision-avoiding
-// planner yet, which the result says in its notes.
+// Reaches (MoveEndEffectorsToPoiSet) are planned by the Collision Avoidance Manager (§3.3.1,
+// params.planner) at levels 1 and 2 when avoidance is enabled: a collision-free path of the chain's
+// DoFs from where the motors are to the IK goal, tracked through equally spaced key postures (at
+// level 2 by the joint motors), its target time stretched by how much longer the hand's path is
+// than the straight joint motion's. A reach with no free path does not move and fails with
+// `no_path`. Poses and object-following paths (FollowPoiSetPath: the object's guide sets the
+// path) still go straight between their key postures. Every run records its unintended collisions.
 #include "veritas/sim/cognition.hpp"
 #include "veritas/sim/collision_parameters.hpp"
 #include "veritas/sim/configuration.hpp"
 #include "veritas/sim/human_factors.hpp"
 #include "veritas/sim/motion_manager.hpp"
+#include "veritas/sim/motion_planner.hpp"
+#include "veritas/sim/unintended_collisions.hpp"
 #include "veritas/sim/scenario_description.hpp"
 #include "veritas/sim/scene_description.hpp"
 #include "veritas/sim/simulation_level.hpp"
@@ -55,6 +62,12 @@ struct SimulationParameters {
   double max_sim_time_s = 120.0;
   CollisionParameters collision;
   MotionManagerOptions motion;
+  /// params.planner: the planner of reaches when collision avoidance is enabled; nullopt ("none")
+  /// keeps straight joint interpolation between the IK key postures.
+  std::optional<PlannerKind> planner = PlannerKind::RrtConnect;
+  /// Search bounds and simplification of each plan (its seed is drawn from the run's generator).
+  MotionPlannerSettings planning = default_run_planning();
+  static MotionPlannerSettings default_run_planning();
 };
 
 struct RunSetup {
@@ -98,6 +111,8 @@ struct RunResult {
   std::map<std::string, JointHumanFactors> per_task;  ///< by task path
   Side reference_arm = Side::Right;
   bool torques_estimated = false;  ///< level 1: Newton-Euler on the kinematic motion
+  UnintendedCollisions collisions;  ///< levels 1 and 2
+  int planned_motions = 0;          ///< reaches the motion planner planned
   std::vector<std::string> notes;
 };
 

@@ -32,6 +32,12 @@ class TaskEnvironment {
     (void)chain;
     return {};
   }
+  /// Why the motion planner found no collision-free path for the ik-chain's last reach ("no_path:
+  /// ...", "invalid_goal: ..."), for a failure report; empty when it found one or did not plan.
+  virtual std::string planning_failure(const std::string& ik_chain) {
+    (void)ik_chain;
+    return {};
+  }
 
   // ---- actions ----
   /// Carries out a result that acts on the avatar or the scene: MoveEndEffectorsToPoiSet,
