@@ -6,6 +6,8 @@
 #include "veritas/sim/gait_path.hpp"
 #include "veritas/sim/gait_planner.hpp"
 #include "veritas/sim/skeleton.hpp"
+#include "veritas/sim/walk_pose.hpp"
+#include "veritas/sim/forward_kinematics.hpp"
 
 #include <gtest/gtest.h>
 
@@ -284,4 +286,40 @@ TEST(GaitFloorGraph, NonCubicVoxelsBuildAGraphToo) {
   const WalkResult result = plan_walk(graph, corridor_walk(), GaitCycle(GaitCapabilities{}), walk);
   ASSERT_TRUE(result.plan) << result.no_path;
   EXPECT_LT((result.plan->samples.back().ground_point_m - corridor_walk().goal_m).norm(), 0.02);
+}
+
+TEST(GaitWalkPose, ASampleBecomesARootPoseAndLegAnglesThatSwingTheThighForward) {
+  const Skeleton skeleton = build_skeleton();
+  WalkSample sample;
+  sample.ground_point_m = {1.0, 2.0, 0.3};
+  sample.heading_rad = 0.0;
+  sample.right.hip_flexion_rad = deg_to_rad(30);
+  sample.right.knee_flexion_rad = deg_to_rad(60);
+  sample.left.ankle_dorsiflexion_rad = deg_to_rad(10);
+  Configuration c = Configuration::standing(skeleton);
+  apply_walk_sample(skeleton, sample, c);
+  EXPECT_NEAR(c.root_position_m.z(), 0.3 + skeleton.standing_root_height_m, 1e-12);
+  const BodyPose pose = forward_kinematics(skeleton, c);
+  const Vec3 hip = pose.joint_position(skeleton, skeleton.find_joint("RightUpperLeg_joint"));
+  const Vec3 knee = pose.joint_position(skeleton, skeleton.find_joint("RightKnee_joint"));
+  const Vec3 ankle = pose.joint_position(skeleton, skeleton.find_joint("RightAnkle_joint"));
+  EXPECT_GT(knee.x(), hip.x() + 0.1) << "hip flexion swings the thigh forward";
+  EXPECT_LT(ankle.x(), knee.x()) << "knee flexion swings the shank back";
+  // Turned to face +y, the flexed thigh points along +y.
+  sample.heading_rad = kPi / 2;
+  apply_walk_sample(skeleton, sample, c);
+  const BodyPose turned = forward_kinematics(skeleton, c);
+  EXPECT_GT(turned.joint_position(skeleton, skeleton.find_joint("RightKnee_joint")).y(),
+            turned.joint_position(skeleton, skeleton.find_joint("RightUpperLeg_joint")).y() + 0.1);
+}
+
+TEST(GaitWalkPose, SamplesBetweenTheStoredOnesAreInterpolated) {
+  const WalkPlan plan = plan_steps(polyline_path({{0, 0, 0}, {2, 0, 0}}), 0.0, GaitCycle(GaitCapabilities{}));
+  ASSERT_GT(plan.samples.size(), 3u);
+  const WalkSample& a = plan.samples[1];
+  const WalkSample& b = plan.samples[2];
+  const WalkSample mid = walk_sample_at(plan, 0.5 * (a.time_s + b.time_s));
+  EXPECT_NEAR(mid.ground_point_m.x(), 0.5 * (a.ground_point_m.x() + b.ground_point_m.x()), 1e-12);
+  EXPECT_NEAR(mid.right.knee_flexion_rad, 0.5 * (a.right.knee_flexion_rad + b.right.knee_flexion_rad), 1e-12);
+  EXPECT_EQ(walk_sample_at(plan, 1e9).ground_point_m, plan.samples.back().ground_point_m);
 }

@@ -6,4 +6,5 @@ target_sources(veritas_sim PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gait/gait_path.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gait/gait_cycle.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/gait/gait_planner.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/gait/walk_pose.cpp
 )

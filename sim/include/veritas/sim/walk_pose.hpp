@@ -1,0 +1,21 @@
+#pragma once
+// A walk plan's sample as an avatar configuration (seed §3.3.2.3: "the Gait Module requests from
+// the gait cycle the avatar configurations and transforms them accordingly"): the root at the
+// ground point plus the skeleton's standing root height, turned to the heading about z, and the
+// legs' sagittal DoFs (UpperLeg_joint flexion, Knee_joint flexion, Ankle_joint dorsiflexion of each
+// side) set to the sample's angles. Every other DoF keeps the configuration's value.
+#include "veritas/sim/configuration.hpp"
+#include "veritas/sim/gait_planner.hpp"
+#include "veritas/sim/skeleton.hpp"
+
+namespace veritas::sim {
+
+/// The plan's sample at time t (clamped to [0, duration]), interpolated linearly between the two
+/// samples around it (the heading along the shorter way round).
+WalkSample walk_sample_at(const WalkPlan& plan, double t_s);
+
+/// Writes the sample into `configuration` (see the header comment). Throws std::invalid_argument
+/// when the skeleton lacks one of the leg joints.
+void apply_walk_sample(const Skeleton& skeleton, const WalkSample& sample, Configuration& configuration);
+
+}  // namespace veritas::sim

@@ -1,0 +1,62 @@
+#include "veritas/sim/walk_pose.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+namespace veritas::sim {
+namespace {
+
+LegAngles mix(const LegAngles& a, const LegAngles& b, double u) {
+  return {a.hip_flexion_rad + u * (b.hip_flexion_rad - a.hip_flexion_rad), a.knee_flexion_rad + u * (b.knee_flexion_rad - a.knee_flexion_rad),
+          a.ankle_dorsiflexion_rad + u * (b.ankle_dorsiflexion_rad - a.ankle_dorsiflexion_rad)};
+}
+
+}  // namespace
+
+WalkSample walk_sample_at(const WalkPlan& plan, double t_s) {
+  if (plan.samples.empty()) throw std::invalid_argument("plan.samples: the walk plan has no samples");
+  const auto& s = plan.samples;
+  if (t_s <= s.front().time_s) return s.front();
+  if (t_s >= s.back().time_s) return s.back();
+  const auto it = std::upper_bound(s.begin(), s.end(), t_s, [](double t, const WalkSample& x) { return t < x.time_s; });
+  const WalkSample& b = *it;
+  const WalkSample& a = *(it - 1);
+  const double u = b.time_s > a.time_s ? (t_s - a.time_s) / (b.time_s - a.time_s) : 0.0;
+  WalkSample out;
+  out.time_s = t_s;
+  out.ground_point_m = a.ground_point_m + u * (b.ground_point_m - a.ground_point_m);
+  out.heading_rad = wrap_angle(a.heading_rad + u * wrap_angle(b.heading_rad - a.heading_rad));
+  out.left = mix(a.left, b.left, u);
+  out.right = mix(a.right, b.right, u);
+  return out;
+}
+
+void apply_walk_sample(const Skeleton& skeleton, const WalkSample& sample, Configuration& configuration) {
+  configuration.dof_angles_rad.resize(static_cast<std::size_t>(skeleton.dof_count), 0.0);
+  configuration.root_position_m = sample.ground_point_m + Vec3(0, 0, skeleton.standing_root_height_m);
+  configuration.root_orientation = Quat(Eigen::AngleAxisd(sample.heading_rad, Vec3::UnitZ()));
+  for (const char* side : {"Left", "Right"}) {
+    const LegAngles& leg = std::string(side) == "Left" ? sample.left : sample.right;
+    struct LegDof {
+      const char* joint;
+      const char* dof;
+      double angle_rad;
+    };
+    const LegDof dofs[] = {{"UpperLeg_joint", "flexion", leg.hip_flexion_rad},
+                           {"Knee_joint", "flexion", leg.knee_flexion_rad},
+                           {"Ankle_joint", "dorsiflexion", leg.ankle_dorsiflexion_rad}};
+    for (const LegDof& d : dofs) {
+      const std::string name = std::string(side) + d.joint;
+      const int j = skeleton.find_joint(name);
+      if (j < 0) throw std::invalid_argument("skeleton: no joint \"" + name + "\" to walk with");
+      const Joint& joint = skeleton.joints[static_cast<std::size_t>(j)];
+      const auto it = std::find_if(joint.dofs.begin(), joint.dofs.end(), [&](const Dof& x) { return x.name == d.dof; });
+      if (it == joint.dofs.end()) throw std::invalid_argument("skeleton: joint \"" + name + "\" has no \"" + d.dof + "\" DoF");
+      configuration.joint_angles(joint)[static_cast<std::size_t>(it - joint.dofs.begin())] = d.angle_rad;
+    }
+  }
+}
+
+}  // namespace veritas::sim
