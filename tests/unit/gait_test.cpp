@@ -12,6 +12,8 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <filesystem>
+#include <fstream>
 #include <cmath>
 #include <stdexcept>
 
@@ -44,6 +46,18 @@ GaitPath polyline_path(const std::vector<Vec3>& corners) {
   path.kept_points_m = corners;
   path.spline_points_m = catmull_rom_samples(corners, 0.02);
   return path;
+}
+
+// A unit cube (vertices at +-0.5) as a Wavefront OBJ, faces counter-clockwise seen from outside.
+std::string write_cube_obj() {
+  const auto dir = std::filesystem::temp_directory_path() / "veritas_gait_test";
+  std::filesystem::create_directories(dir);
+  const auto path = dir / "cube.obj";
+  std::ofstream out(path);
+  out << "v -0.5 -0.5 -0.5\nv 0.5 -0.5 -0.5\nv 0.5 0.5 -0.5\nv -0.5 0.5 -0.5\n"
+         "v -0.5 -0.5 0.5\nv 0.5 -0.5 0.5\nv 0.5 0.5 0.5\nv -0.5 0.5 0.5\n"
+         "f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+  return path.string();
 }
 
 double max_over(double t0, double t1, double (*f)(double)) {
@@ -322,4 +336,51 @@ TEST(GaitWalkPose, SamplesBetweenTheStoredOnesAreInterpolated) {
   EXPECT_NEAR(mid.ground_point_m.x(), 0.5 * (a.ground_point_m.x() + b.ground_point_m.x()), 1e-12);
   EXPECT_NEAR(mid.right.knee_flexion_rad, 0.5 * (a.right.knee_flexion_rad + b.right.knee_flexion_rad), 1e-12);
   EXPECT_EQ(walk_sample_at(plan, 1e9).ground_point_m, plan.samples.back().ground_point_m);
+}
+
+TEST(GaitFloorGraph, MeshesSpheresAndCylindersAreVoxelisedAndWalkedAround) {
+  const std::string cube = write_cube_obj();
+  SceneDescription scene;
+  ObjectDescription floor;  // the floor itself a mesh: an 8 m x 3 m slab, its top at z = 0
+  floor.name = "floor_mesh";
+  floor.kind = ObjectKind::Floor;
+  floor.shape = MeshShape{cube, Vec3(8, 3, 0.1)};
+  floor.pose.position_m = {4, 1.5, -0.05};
+  scene.objects.push_back(floor);
+  ObjectDescription block;  // a 1 m x 1 m x 2 m block in the middle
+  block.name = "block_mesh";
+  block.kind = ObjectKind::Static;
+  block.shape = MeshShape{cube, Vec3(1, 1, 2)};
+  block.pose.position_m = {2, 1.5, 1};
+  scene.objects.push_back(block);
+  ObjectDescription ball;
+  ball.name = "ball";
+  ball.shape = SphereShape{0.3};
+  ball.pose.position_m = {5, 0.6, 0.3};
+  scene.objects.push_back(ball);
+  ObjectDescription column;
+  column.name = "column";
+  column.shape = CylinderShape{0.2, 2.0};
+  column.pose.position_m = {6.5, 2.2, 1.0};
+  scene.objects.push_back(column);
+  const FloorGraph graph(scene, default_capsule());
+  EXPECT_GE(graph.open_node_at({0.5, 1.5, 0.0}), 0) << "the mesh floor carries open nodes";
+  for (const Vec3& p : {Vec3(2, 1.5, 0), Vec3(5, 0.6, 0), Vec3(6.5, 2.2, 0)}) EXPECT_LT(graph.open_node_at(p), 0) << p.transpose();
+  // The block's surface is solid (its inside, a mesh's, is not filled).
+  const Vec3 face(1.52, 1.5, 1.0);
+  const Vec3 o = graph.grid_origin_m();
+  const Vec3 v = graph.parameters().voxel_size_m;
+  EXPECT_TRUE(graph.solid(static_cast<int>((face.x() - o.x()) / v.x()), static_cast<int>((face.y() - o.y()) / v.y()), static_cast<int>((face.z() - o.z()) / v.z())));
+  WalkRequest request;
+  request.start_m = {0.5, 1.5, 0.0};
+  request.goal_m = {7.5, 1.5, 0.0};
+  const WalkResult result = plan_walk(graph, request, GaitCycle(GaitCapabilities{}));
+  ASSERT_TRUE(result.plan) << result.no_path;
+  EXPECT_GT(result.plan->path.length_m, 7.0 + 0.05);
+  for (const WalkSample& sample : result.plan->samples) {
+    const Vec3 p = sample.ground_point_m;
+    EXPECT_FALSE(std::abs(p.x() - 2) < 0.5 + 0.2 && std::abs(p.y() - 1.5) < 0.5 + 0.2) << "through the block at " << p.transpose();
+    EXPECT_GT(std::hypot(p.x() - 5, p.y() - 0.6), 0.3 + 0.2);
+    EXPECT_GT(std::hypot(p.x() - 6.5, p.y() - 2.2), 0.2 + 0.2);
+  }
 }

@@ -72,9 +72,13 @@ bool obb_overlaps_voxel(const Vec3& c, const Mat3& R, const Vec3& h, const Vec3&
 }
 
 // A plane-voxel test for one triangle (its plane against the voxel), with the triangle's bounds
-// limiting the voxels tried.
+// limiting the voxels tried. A face lying on a voxel boundary marks the voxel behind it (inside the
+// object: faces are counter-clockwise seen from outside, n points out), so that a mesh floor's top
+// at z = 0 fills the voxels below z = 0 as a box's does, and a block's bottom there the ones above.
 bool triangle_plane_overlaps_voxel(const Vec3& v0, const Vec3& n, const Vec3& centre, const Vec3& e) {
-  return std::abs(n.dot(centre - v0)) <= n.cwiseAbs().dot(e) + kTouch;
+  const double d = n.dot(centre - v0);
+  const double r = n.cwiseAbs().dot(e);
+  return std::abs(d) < r - kTouch || (std::abs(d) <= r + kTouch && d < 0.0);
 }
 
 }  // namespace
