@@ -319,6 +319,12 @@ TEST(GaitWalkPose, ASampleBecomesARootPoseAndLegAnglesThatSwingTheThighForward) 
   const Vec3 ankle = pose.joint_position(skeleton, skeleton.find_joint("RightAnkle_joint"));
   EXPECT_GT(knee.x(), hip.x() + 0.1) << "hip flexion swings the thigh forward";
   EXPECT_LT(ankle.x(), knee.x()) << "knee flexion swings the shank back";
+  // A knee that bends to 40 degrees only walks with 40.
+  Skeleton stiff = skeleton;
+  stiff.joints[static_cast<std::size_t>(stiff.find_joint("RightKnee_joint"))].dofs[0].max_rad = deg_to_rad(40);
+  Configuration s = Configuration::standing(stiff);
+  apply_walk_sample(stiff, sample, s);
+  EXPECT_NEAR(s.joint_angles(stiff.joints[static_cast<std::size_t>(stiff.find_joint("RightKnee_joint"))])[0], deg_to_rad(40), 1e-12);
   // Turned to face +y, the flexed thigh points along +y.
   sample.heading_rad = kPi / 2;
   apply_walk_sample(skeleton, sample, c);

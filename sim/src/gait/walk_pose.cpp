@@ -54,7 +54,8 @@ void apply_walk_sample(const Skeleton& skeleton, const WalkSample& sample, Confi
       const Joint& joint = skeleton.joints[static_cast<std::size_t>(j)];
       const auto it = std::find_if(joint.dofs.begin(), joint.dofs.end(), [&](const Dof& x) { return x.name == d.dof; });
       if (it == joint.dofs.end()) throw std::invalid_argument("skeleton: joint \"" + name + "\" has no \"" + d.dof + "\" DoF");
-      configuration.joint_angles(joint)[static_cast<std::size_t>(it - joint.dofs.begin())] = d.angle_rad;
+      // Within the user's range of motion: a stiff knee walks with what it has.
+      configuration.joint_angles(joint)[static_cast<std::size_t>(it - joint.dofs.begin())] = std::clamp(d.angle_rad, it->min_rad, it->max_rad);
     }
   }
 }

@@ -3,7 +3,8 @@
 // the gait cycle the avatar configurations and transforms them accordingly"): the root at the
 // ground point plus the skeleton's standing root height, turned to the heading about z, and the
 // legs' sagittal DoFs (UpperLeg_joint flexion, Knee_joint flexion, Ankle_joint dorsiflexion of each
-// side) set to the sample's angles. Every other DoF keeps the configuration's value.
+// side) set to the sample's angles, each within the skeleton's range of motion for that DoF (the
+// user model's). Every other DoF keeps the configuration's value.
 #include "veritas/sim/configuration.hpp"
 #include "veritas/sim/gait_planner.hpp"
 #include "veritas/sim/skeleton.hpp"
