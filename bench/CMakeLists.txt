@@ -42,7 +42,7 @@ if(VERITAS_BUILD_TESTS)
   add_test(NAME bench_study_runs COMMAND bench_study --study_repetitions=1)
 endif()
 # Motion planning (issue 11): RRT-Connect, RRT and PRM on the unit tests' arm-and-box problem.
-add_executable(bench_planning bench_planning.cpp)
+add_executable(bench_planning bench_planning.cpp bench_grasp.cpp)
 target_include_directories(bench_planning PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit)
 target_link_libraries(bench_planning PRIVATE veritas::sim benchmark::benchmark)
 if(VERITAS_BUILD_TESTS)

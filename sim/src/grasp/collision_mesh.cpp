@@ -110,10 +110,10 @@ CollisionMesh::CollisionMesh(const TriangleMesh& mesh, const Pose3& object_pose)
     tri.normal = n.normalized();
     tri.centre = (tri.a + tri.b + tri.c) / 3.0;
     tri.radius = std::max({(tri.a - tri.centre).norm(), (tri.b - tri.centre).norm(), (tri.c - tri.centre).norm()});
-    for (const Vec3* v : {&tri.a, &tri.b, &tri.c}) {
-      lo = lo.cwiseMin(*v);
-      hi = hi.cwiseMax(*v);
-    }
+    tri.lo = tri.a.cwiseMin(tri.b).cwiseMin(tri.c);
+    tri.hi = tri.a.cwiseMax(tri.b).cwiseMax(tri.c);
+    lo = lo.cwiseMin(tri.lo);
+    hi = hi.cwiseMax(tri.hi);
     triangles_.push_back(tri);
   }
   if (!triangles_.empty()) {
@@ -162,8 +162,11 @@ std::optional<MeshDistance> CollisionMesh::segment_distance(const Vec3& p0, cons
   const Vec3 d = p1 - p0;
   const double length = d.norm();
   const Vec3 dir = length > 0.0 ? Vec3(d / length) : Vec3::UnitX();
+  const Vec3 seg_lo = p0.cwiseMin(p1), seg_hi = p0.cwiseMax(p1);
   for (std::size_t i = 0; i < triangles_.size(); ++i) {
     const Triangle& tri = triangles_[i];
+    // Boxes first (cheap and tight for a long facet), then the bounding sphere.
+    if (((tri.lo - seg_hi).array() >= best_d).any() || ((seg_lo - tri.hi).array() >= best_d).any()) continue;
     if (point_segment_distance(tri.centre, p0, p1) - tri.radius >= best_d) continue;
     MeshDistance m;
     m.triangle = static_cast<int>(i);

@@ -63,6 +63,7 @@ class CollisionMesh {
   struct Triangle {
     Vec3 a, b, c, normal, centre;
     double radius = 0.0;  ///< of the sphere around `centre` holding the corners
+    Vec3 lo, hi;          ///< axis-aligned bounds (tighter than the sphere for a long thin facet)
   };
   std::vector<Triangle> triangles_;
   Vec3 centre_m_ = Vec3::Zero();
