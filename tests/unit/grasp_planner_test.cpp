@@ -149,6 +149,57 @@ TEST(GraspMesh, TessellatedPrimitivesAreClosedAndWoundOutward) {
   EXPECT_THROW(tessellate_object_shape(SphereShape{r}, 2), std::invalid_argument);
 }
 
+TEST(GraspMesh, SegmentDistanceToABoxMatchesTheAnalyticDistance) {
+  const Vec3 half(0.05, 0.10, 0.15);
+  const CollisionMesh mesh(tessellate_object_shape(BoxShape{2.0 * half}), Pose3::Identity());
+  auto box_distance = [&](const Vec3& p) { return (p.cwiseAbs() - half).cwiseMax(0.0).norm(); };
+  Rng rng(3);
+  int checked = 0;
+  for (int i = 0; i < 200; ++i) {
+    const Vec3 p0(rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3), rng.uniform(-0.3, 0.3));
+    const Vec3 p1 = p0 + Vec3(rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1), rng.uniform(-0.1, 0.1));
+    double sampled = std::numeric_limits<double>::infinity();
+    bool inside = false;
+    for (int k = 0; k <= 1000; ++k) {
+      const Vec3 p = p0 + (p1 - p0) * (k / 1000.0);
+      inside = inside || (p.cwiseAbs() - half).maxCoeff() < 0.0;
+      sampled = std::min(sampled, box_distance(p));
+    }
+    if (inside) continue;  // the surface distance of an inner point is not the solid's
+    const auto d = mesh.segment_distance(p0, p1, 1.0);
+    ASSERT_TRUE(d);
+    EXPECT_LE(d->distance_m, sampled + 1e-12);
+    EXPECT_GE(d->distance_m, sampled - 2e-4);  // the samples are 0.17 mm apart at most
+    EXPECT_NEAR(box_distance(d->mesh_point_m), 0.0, 1e-12);  // the point is on the box
+    EXPECT_NEAR((d->mesh_point_m - d->segment_point_m).norm(), d->distance_m, 1e-12);
+    ++checked;
+  }
+  EXPECT_GT(checked, 100);
+  // Culled: farther than the cull distance is "none".
+  EXPECT_FALSE(mesh.segment_distance({1, 0, 0}, {1, 0.1, 0}, 0.5));
+}
+
+TEST(GraspMesh, BoxOverlapSeesContactAndGapsAndAContainedBox) {
+  const CollisionMesh mesh(tessellate_object_shape(BoxShape{{0.2, 0.2, 0.2}}), Pose3::Identity());
+  Pose3 box = Pose3::Identity();
+  const Vec3 half(0.02, 0.02, 0.02);
+  box.translation() = Vec3(0.119, 0, 0);  // 1 mm into the face x = 0.1
+  EXPECT_TRUE(mesh.box_overlaps(box, half));
+  box.translation() = Vec3(0.121, 0, 0);  // 1 mm off it
+  EXPECT_FALSE(mesh.box_overlaps(box, half));
+  // Turned 45° about z, a face towards the edge x = y = 0.1 (no face of the mesh separates them: the
+  // box's own axis does), 1 mm off it and 1 mm into it.
+  box.linear() = Eigen::AngleAxisd(kPi / 4, Vec3::UnitZ()).toRotationMatrix();
+  box.translation() = Vec3(0.1, 0.1, 0) + (0.02 + 0.001) * Vec3(1, 1, 0).normalized();
+  EXPECT_FALSE(mesh.box_overlaps(box, half));
+  box.translation() = Vec3(0.1, 0.1, 0) + (0.02 - 0.001) * Vec3(1, 1, 0).normalized();
+  EXPECT_TRUE(mesh.box_overlaps(box, half));
+  box = Pose3::Identity();  // wholly inside: no face crossed, still overlapping
+  EXPECT_TRUE(mesh.box_overlaps(box, half));
+  EXPECT_TRUE(mesh.contains(Vec3(0.05, -0.02, 0.03)));
+  EXPECT_FALSE(mesh.contains(Vec3(0.15, 0.0, 0.0)));
+}
+
 TEST(GraspPlanner, PowerGraspWrapsTheFingersAroundABarWithoutEnteringIt) {
   const Bar bar;
   const CollisionMesh mesh(tessellate_object_shape(CylinderShape{bar.radius_m, bar.length_m}), bar.pose());
@@ -258,6 +309,23 @@ TEST(GraspPlanner, PinchOfASmallSphereUsesThumbAndIndex) {
     for (int i = 0; i <= 200; ++i) d = std::min(d, (c.p0 + (c.p1 - c.p0) * (i / 200.0) - centre).norm());
     EXPECT_GE(d, radius + c.radius_m - 0.0005) << bone.name;
   }
+}
+
+TEST(GraspPlanner, PlacementsThatPutTheHandInsideTheObjectAreRejected) {
+  // A pinch of a 16 cm ball: its centre where the thumb and index tips meet puts the palm inside it.
+  const double radius = 0.08;
+  const Vec3 centre(0.45, -0.22, 1.05);
+  Pose3 pose = Pose3::Identity();
+  pose.translation() = centre;
+  const CollisionMesh mesh(tessellate_object_shape(SphereShape{radius}), pose);
+  const GraspPlanner planner(skeleton(), ik());
+  Rng rng(1);
+  GraspPlannerOptions options = only("pinch");
+  options.sphere_radius_m = 0.12;
+  const GraspPlan plan = planner.plan(Configuration::standing(skeleton()), {"ball", "centre", &mesh, centre}, rng, options);
+  EXPECT_FALSE(plan.grasp);
+  EXPECT_GT(plan.stats.penetrating, 0);
+  EXPECT_NE(plan.failure.find("inside the object"), std::string::npos) << plan.failure;
 }
 
 TEST(GraspPlanner, SameInputsGiveTheSameGrasp) {
