@@ -5,6 +5,7 @@
 #include "veritas/sim/collision_mesh.hpp"
 #include "veritas/sim/forward_kinematics.hpp"
 #include "veritas/sim/grasp_planner.hpp"
+#include "veritas/sim/scene_grasp.hpp"
 #include "veritas/sim/shape_tessellation.hpp"
 
 #include <gtest/gtest.h>
@@ -344,6 +345,35 @@ TEST(GraspPlanner, SameInputsGiveTheSameGrasp) {
   EXPECT_EQ(first.grasp->configuration.dof_angles_rad, second.grasp->configuration.dof_angles_rad);
   EXPECT_EQ(first.grasp->score.total, second.grasp->score.total);
   EXPECT_EQ(first.grasp->contacts.size(), second.grasp->contacts.size());
+}
+
+TEST(GraspPlanner, PlansAtAScenePoiWhereTheObjectIsNow) {
+  // The bar as a scene object, 5 cm higher than the unit tests' bar, with a PoI at its middle: the
+  // planner must grasp it where the scene has it.
+  const Bar bar;
+  SceneDescription d;
+  ObjectDescription o;
+  o.name = "drawer_handle";
+  o.kind = ObjectKind::Static;
+  o.shape = CylinderShape{bar.radius_m, bar.length_m};
+  o.pose.position_m = bar.centre_m + Vec3(0, 0, 0.05);
+  o.pose.rotation = Quat(bar.pose().linear());
+  o.pois.push_back({"grip", Vec3::Zero(), std::nullopt, std::nullopt});
+  d.objects.push_back(o);
+  PhysicsWorld world(d.gravity_m_s2, 0.01);
+  const Scene scene(d, world);
+  const GraspPlanner planner(skeleton(), ik());
+  Rng rng(1);
+  const GraspPlan plan = plan_grasp_at_poi(planner, scene, "drawer_handle/grip", Configuration::standing(skeleton()), rng);
+  ASSERT_TRUE(plan.grasp) << plan.failure;
+  EXPECT_EQ(plan.grasp->configuration_name, "power");
+  Bar moved = bar;
+  moved.centre_m = o.pose.position_m;
+  for (const FingerContact& c : plan.grasp->contacts) EXPECT_NEAR(distance_to_axis(moved, c.point_m), bar.radius_m, 0.001) << c.bone;
+  // The joints a grasp moves: the arm's 7 DoF in 3 joints and the 15 finger joints.
+  EXPECT_EQ(planner.grasp_joints().size(), 3u + 15u);
+  EXPECT_THROW(plan_grasp_at_poi(planner, scene, "drawer_handle", Configuration::standing(skeleton()), rng), std::out_of_range);
+  EXPECT_THROW(plan_grasp_at_poi(planner, scene, "door/grip", Configuration::standing(skeleton()), rng), std::out_of_range);
 }
 
 TEST(GraspPlanner, BadOptionsNameTheField) {

@@ -130,6 +130,13 @@ GraspPlanner::GraspPlanner(const Skeleton& skeleton, const IkManager& ik, Side s
   }
 }
 
+std::vector<int> GraspPlanner::grasp_joints() const {
+  std::vector<int> joints = ik_->chain(arm_chain_).joints;
+  for (const Finger& f : fingers_)
+    for (const Phalanx& ph : f.phalanges) joints.push_back(ph.joint);
+  return joints;
+}
+
 double GraspPlanner::clearance(const CollisionMesh& mesh, const Pose3& frame, int bone, double cull_m,
                                MeshDistance* closest) const {
   const Segment s = capsule_segment(skeleton_->bones[static_cast<std::size_t>(bone)], frame);

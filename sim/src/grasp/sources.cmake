@@ -5,4 +5,5 @@ target_sources(veritas_sim PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/grasp/collision_mesh.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/grasp/hand_configuration.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/grasp/grasp_planner.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/grasp/scene_grasp.cpp
 )

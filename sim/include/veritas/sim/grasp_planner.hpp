@@ -132,6 +132,10 @@ class GraspPlanner {
   GraspPlan plan(const Configuration& start, const GraspTarget& target, Rng& rng,
                  const GraspPlannerOptions& options = {}) const;
 
+  /// The joints a grasp moves (skeleton joint indices, parents first): the arm chain's, then the
+  /// fingers' (what a motion towards Grasp::configuration should drive).
+  std::vector<int> grasp_joints() const;
+
   double hand_length_m() const { return hand_length_m_; }
   Side side() const { return side_; }
 

@@ -1,0 +1,22 @@
+#pragma once
+// The grasp planner (grasp_planner.hpp) on a run's scene: the grasped object's mesh where the object
+// is now, and the sphere of influence at one of its PoIs ("object/poi", seed §4.2). What a task
+// result that grasps would call; the Simulation does not call it yet (docs/planning.md).
+#include "veritas/sim/grasp_planner.hpp"
+#include "veritas/sim/scene.hpp"
+#include "veritas/sim/shape_tessellation.hpp"
+
+#include <string_view>
+
+namespace veritas::sim {
+
+/// The object's shape as triangles at its current pose in the scene (a moveable wherever the run
+/// has moved it). Throws std::out_of_range for an unknown object, SceneError for an unreadable mesh.
+CollisionMesh scene_object_mesh(const Scene& scene, std::string_view object, int segments = kDefaultTessellationSegments);
+
+/// GraspPlanner::plan with the sphere of influence at the PoI "object/poi" of the scene as it is now.
+/// Throws std::out_of_range for a name that is not "object/poi" of the scene.
+GraspPlan plan_grasp_at_poi(const GraspPlanner& planner, const Scene& scene, std::string_view object_poi,
+                            const Configuration& current, Rng& rng, const GraspPlannerOptions& options = {});
+
+}  // namespace veritas::sim
