@@ -41,15 +41,16 @@ target_link_libraries(bench_study PRIVATE veritas::api veritas::sim benchmark::b
 if(VERITAS_BUILD_TESTS)
   add_test(NAME bench_study_runs COMMAND bench_study --study_repetitions=1)
 endif()
-# Motion planning (issue 11): RRT-Connect, RRT and PRM on the unit tests' arm-and-box problem.
+# Motion planning (issue 11): RRT-Connect, RRT and PRM on the unit tests' arm-and-box problem; the
+# grasp search for the unit tests' handle (bench_grasp.cpp).
 add_executable(bench_planning bench_planning.cpp bench_grasp.cpp)
 target_include_directories(bench_planning PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit)
 target_link_libraries(bench_planning PRIVATE veritas::sim benchmark::benchmark)
 if(VERITAS_BUILD_TESTS)
   # RRT's and PRM's fixed 20 seeds take about a minute: the short run takes RRT-Connect and the
-  # kept-roadmap PRM query only (the unit tests plan with every planner).
+  # kept-roadmap PRM query only (the unit tests plan with every planner), and one grasp search.
   add_test(NAME bench_planning_runs COMMAND bench_planning --benchmark_min_time=0.01
-           "--benchmark_filter=BM_Query/rrt_connect|BM_PrmReusedRoadmapQuery")
+           "--benchmark_filter=BM_Query/rrt_connect|BM_PrmReusedRoadmapQuery|BM_GraspSearch/power_only")
 endif()
 
 include(store.cmake)   # frames and runs written per second into the SQLite store
