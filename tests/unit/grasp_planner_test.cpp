@@ -231,6 +231,7 @@ TEST(GraspPlanner, PowerGraspWrapsTheFingersAroundABarWithoutEnteringIt) {
   }
   EXPECT_GE(g.contacts.size(), 5u);
   EXPECT_GE(far_side, 3);
+  EXPECT_TRUE(std::any_of(g.contacts.begin(), g.contacts.end(), [](const FingerContact& c) { return is_finger(c.bone, "Thumb"); }));
   EXPECT_EQ(g.score.finger_contacts, static_cast<int>(g.contacts.size()));  // every finger grasps in a power grasp
 
   // No finger body inside the bar (the analytic cylinder, 0.5 mm tolerance).

@@ -27,13 +27,13 @@ std::string_view grasp_type_name(GraspType type) {
 
 std::vector<HandConfiguration> default_hand_configurations() {
   std::vector<HandConfiguration> out;
-  // Power (cylindrical wrap): the handle lies across the distal palm, at the fingers' bases; the four
-  // fingers close fully around it; the thumb, abducted out of the palm's plane first (so that the open
-  // hand clears the handle), flexes over it.
+  // Power (cylindrical wrap): the handle lies across the fingers' bases, beyond the distal palm; the
+  // four fingers close fully around it; the thumb, turned towards the fingers first, swings out of
+  // the palm's plane (palmar abduction) onto it.
   HandConfiguration power{"power", GraspType::Power, {}, {"Thumb", "Index", "Middle", "Ring", "Pinky"}, 0.6, false};
   flex_fingers(power, {"Index", "Middle", "Ring", "Pinky"}, 90, 100, 80);
-  power.dofs.push_back({"Thumb", 'A', "abduction", deg_to_rad(70), false});
-  power.dofs.push_back({"Thumb", 'A', "flexion", deg_to_rad(15), true});
+  power.dofs.push_back({"Thumb", 'A', "flexion", deg_to_rad(15), false});
+  power.dofs.push_back({"Thumb", 'A', "abduction", deg_to_rad(60), true});
   power.dofs.push_back({"Thumb", 'B', "flexion", deg_to_rad(50), true});
   power.dofs.push_back({"Thumb", 'C', "flexion", deg_to_rad(70), true});
   out.push_back(power);
