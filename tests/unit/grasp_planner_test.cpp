@@ -256,6 +256,30 @@ TEST(GraspPlanner, TheWholeSearchChoosesAPowerGraspForABarHandle) {
   EXPECT_GT(plan.grasp->score.finger_contacts, 0);
 }
 
+TEST(GraspPlanner, TheLeftHandGraspsTheMirroredBarAsTheRightHandDoes) {
+  const Bar right;
+  Bar left = right;
+  left.centre_m.y() = -right.centre_m.y();
+  const CollisionMesh right_mesh(tessellate_object_shape(CylinderShape{right.radius_m, right.length_m}), right.pose());
+  const CollisionMesh left_mesh(tessellate_object_shape(CylinderShape{left.radius_m, left.length_m}), left.pose());
+  Rng a(1), b(1);
+  const GraspPlan r = GraspPlanner(skeleton(), ik(), Side::Right)
+                          .plan(Configuration::standing(skeleton()), {"bar", "handle", &right_mesh, right.centre_m}, a, only("power"));
+  const GraspPlan l = GraspPlanner(skeleton(), ik(), Side::Left)
+                          .plan(Configuration::standing(skeleton()), {"bar", "handle", &left_mesh, left.centre_m}, b, only("power"));
+  ASSERT_TRUE(r.grasp) << r.failure;
+  ASSERT_TRUE(l.grasp) << l.failure;
+  EXPECT_NEAR(l.grasp->score.total, r.grasp->score.total, 1e-6);
+  ASSERT_EQ(l.grasp->contacts.size(), r.grasp->contacts.size());
+  // Around the bar the contacts are mirror images; along it the hand may sit a few millimetres
+  // apart (the Fibonacci lattice is not mirror-symmetric, so the chosen surface points differ).
+  for (std::size_t i = 0; i < r.grasp->contacts.size(); ++i) {
+    EXPECT_EQ(l.grasp->contacts[i].bone, "Left" + r.grasp->contacts[i].bone.substr(5));
+    const Vec3 d = l.grasp->contacts[i].point_m - r.grasp->contacts[i].point_m;
+    EXPECT_LT(std::hypot(d.x(), d.z()), 1e-4);
+  }
+}
+
 TEST(GraspPlanner, ObjectOutOfReachGivesNoGraspNamingTheObjectAndPoi) {
   Bar bar;
   bar.centre_m = Vec3(1.5, -0.22, 1.05);  // 1.5 m in front: beyond the arm

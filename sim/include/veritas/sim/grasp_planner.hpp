@@ -51,8 +51,9 @@ struct GraspPlannerOptions {
   double contact_tolerance_m = 0.002;      ///< a phalanx closer than this to the surface touches it
   double penetration_tolerance_m = 0.0005; ///< a hand body deeper than this in the object penetrates it
   double closing_step_rad = deg_to_rad(4.0);  ///< keeps a fingertip's step below a phalanx radius
-  /// The fingers are closed for at most this many reachable candidates per hand configuration, the
-  /// best by placement and orientation first (closing is the costly part of the search).
+  /// At most this many grasps are closed and scored per hand configuration: the reachable placements
+  /// whose hand stays out of the object, the best by placement and orientation first (closing the
+  /// fingers is the costly part of the search).
   int closed_candidates_per_configuration = 12;
   GraspScoreWeights weights;
   std::vector<HandConfiguration> configurations = default_hand_configurations();
