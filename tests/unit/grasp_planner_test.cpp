@@ -395,8 +395,17 @@ TEST(GraspPlanner, PlansAtAScenePoiWhereTheObjectIsNow) {
   Bar moved = bar;
   moved.centre_m = o.pose.position_m;
   for (const FingerContact& c : plan.grasp->contacts) EXPECT_NEAR(distance_to_axis(moved, c.point_m), bar.radius_m, 0.001) << c.bone;
-  // The joints a grasp moves: the arm's 7 DoF in 3 joints and the 15 finger joints.
+  // The joints a grasp moves: the arm's 7 DoF in 3 joints and the 15 finger joints; as a pose.
   EXPECT_EQ(planner.grasp_joints().size(), 3u + 15u);
+  const PoseDescription fingers = grasp_pose(skeleton(), planner, *plan.grasp, false);
+  EXPECT_EQ(fingers.size(), 15u);
+  EXPECT_EQ(fingers.count("RightShoulder_joint"), 0u);
+  const Joint& index_b = skeleton().joints[static_cast<std::size_t>(skeleton().find_joint("RightIndexB_joint"))];
+  EXPECT_EQ(fingers.at("RightIndexB_joint")[0], plan.grasp->configuration.joint_angles(index_b)[0]);
+  EXPECT_GT(fingers.at("RightIndexB_joint")[0], deg_to_rad(10));  // the finger closed on the bar
+  const PoseDescription whole = grasp_pose(skeleton(), planner, *plan.grasp, true);
+  EXPECT_EQ(whole.size(), 18u);
+  EXPECT_EQ(whole.at("RightShoulder_joint").size(), 3u);
   EXPECT_THROW(plan_grasp_at_poi(planner, scene, "drawer_handle", Configuration::standing(skeleton()), rng), std::out_of_range);
   EXPECT_THROW(plan_grasp_at_poi(planner, scene, "door/grip", Configuration::standing(skeleton()), rng), std::out_of_range);
 }

@@ -23,4 +23,16 @@ GraspPlan plan_grasp_at_poi(const GraspPlanner& planner, const Scene& scene, std
   return planner.plan(current, {object, std::string(object_poi.substr(slash + 1)), &mesh, poi_m}, rng, options);
 }
 
+PoseDescription grasp_pose(const Skeleton& skeleton, const GraspPlanner& planner, const Grasp& grasp, bool with_arm) {
+  const std::vector<int> joints = planner.grasp_joints();
+  const std::size_t fingers_from = joints.size() - planner.finger_joint_count();
+  PoseDescription pose;
+  for (std::size_t k = with_arm ? 0 : fingers_from; k < joints.size(); ++k) {
+    const Joint& j = skeleton.joints[static_cast<std::size_t>(joints[k])];
+    const auto angles = grasp.configuration.joint_angles(j);
+    pose[j.name] = std::vector<double>(angles.begin(), angles.end());
+  }
+  return pose;
+}
+
 }  // namespace veritas::sim

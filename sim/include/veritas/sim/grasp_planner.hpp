@@ -136,6 +136,8 @@ class GraspPlanner {
   /// The joints a grasp moves (skeleton joint indices, parents first): the arm chain's, then the
   /// fingers' (what a motion towards Grasp::configuration should drive).
   std::vector<int> grasp_joints() const;
+  /// How many of grasp_joints() are finger joints (the last ones).
+  std::size_t finger_joint_count() const { return 3 * fingers_.size(); }
 
   double hand_length_m() const { return hand_length_m_; }
   Side side() const { return side_; }

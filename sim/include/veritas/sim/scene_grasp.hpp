@@ -3,6 +3,7 @@
 // is now, and the sphere of influence at one of its PoIs ("object/poi", seed §4.2). What a task
 // result that grasps would call; the Simulation does not call it yet (docs/planning.md).
 #include "veritas/sim/grasp_planner.hpp"
+#include "veritas/sim/scenario_description.hpp"
 #include "veritas/sim/scene.hpp"
 #include "veritas/sim/shape_tessellation.hpp"
 
@@ -18,5 +19,10 @@ CollisionMesh scene_object_mesh(const Scene& scene, std::string_view object, int
 /// Throws std::out_of_range for a name that is not "object/poi" of the scene.
 GraspPlan plan_grasp_at_poi(const GraspPlanner& planner, const Scene& scene, std::string_view object_poi,
                             const Configuration& current, Rng& rng, const GraspPlannerOptions& options = {});
+
+/// The grasp as a scenario pose (joint name -> angles, rad), what ApplyPose closes into: the finger
+/// joints only (`with_arm` false: the hand is already at the PoI, as the `grasp` action expects) or
+/// the arm chain's joints too.
+PoseDescription grasp_pose(const Skeleton& skeleton, const GraspPlanner& planner, const Grasp& grasp, bool with_arm);
 
 }  // namespace veritas::sim
