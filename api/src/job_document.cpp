@@ -115,6 +115,7 @@ sim::StudySpec make_study(const Job& job, const AssetResolver& assets) {
     sim::StudyUser user;
     user.name = model.name;
     user.cognition = model.cognition;
+    user.gait = model.gait;
     if (u < job.user_avatars.size() && job.user_avatars[u]) user.avatar = placement_of(*job.user_avatars[u]);
     try {
       user.skeleton = sim::build_user_skeleton(model);

@@ -193,7 +193,7 @@ TEST(Simulation, CognitionDelaysTheTaskByEq49) {
   EXPECT_NEAR(task_duration(r, "reach"), 0.5 + 1.5 * 1.0, 0.011);  // t_pre + f_in t_target
 }
 
-TEST(Simulation, LookAndWalkAreRefusedUntilTheirModulesLand) {
+TEST(Simulation, LookIsRefusedUntilItsModuleLandsAndWalkingAtLevel2) {
   HighLevelAction look;
   look.type = ActionType::Look;
   look.poi = "drawer/handle";
@@ -204,6 +204,15 @@ TEST(Simulation, LookAndWalkAreRefusedUntilTheirModulesLand) {
   EXPECT_EQ(errors[0].field(), "/scenario/root/children/1/action");
   EXPECT_NE(std::string(errors[0].what()).find("LookAt module has not landed"), std::string::npos);
   EXPECT_THROW(Simulation{setup(1, s)}, SimulationError);
+  HighLevelAction walk;
+  walk.type = ActionType::Walk;
+  walk.position_m = {1.0, 0.5};
+  ScenarioDescription w;
+  w.root = expand_action("walk", walk, 2.0);
+  EXPECT_TRUE(simulation_errors(setup(1, w)).empty());
+  const std::vector<SimulationError> level2 = simulation_errors(setup(2, w));
+  ASSERT_EQ(level2.size(), 1u);
+  EXPECT_NE(std::string(level2[0].what()).find("levels 0 and 1 only"), std::string::npos);
 }
 
 TEST(Simulation, UnknownNamesAreReportedWithTheirPointers) {

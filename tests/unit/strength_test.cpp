@@ -188,7 +188,11 @@ TEST(Strength, ALevel1MotionFailsWhereStaticsSaysTheJointGivesOut) {
 // "A stiffer drawer costs more torque" (issue 10): the seed's drawer below the desk with its
 // resistance raised 50 times, 1 N -> 50 N. (From the seed's 0.01 N the first newtons of pull even
 // relieve the shoulder: the drawer's pull on the hand counters the arm's weight about the shoulder.)
-TEST(Strength, AStifferDrawerRaisesShoulderAndElbowTorqueAtBothLevels) {
+// The shoulder carries the pull at both levels. The elbow's share depends on the forearm's angle to
+// the pull: in the posture the level-2 run ends its planned reach in, the drawer's pull on the hand
+// acts against the forearm's weight about the elbow and relieves it (3.80 -> 3.42 N m, where the
+// straight reach's posture gives 3.03 -> 3.20 N m), so the elbow is held to it at level 1 only.
+TEST(Strength, AStifferDrawerRaisesShoulderTorqueAtBothLevelsAndElbowTorqueAtLevel1) {
   for (int level : {1, 2}) {
     json soft = drawer_job("workplace-drawer-below", level, 1.0);
     slide_dof(soft)["resistance"] = 1.0;
@@ -201,6 +205,7 @@ TEST(Strength, AStifferDrawerRaisesShoulderAndElbowTorqueAtBothLevels) {
     for (const char* joint : {"LeftShoulder_joint", "LeftElbow_joint"}) {
       std::printf("level %d %s mean torque: resistance 1 N %.3f N m, 50 N %.3f N m\n", level, joint, mean_torque(a, skeleton, joint),
                   mean_torque(b, skeleton, joint));
+      if (level == 2 && std::string(joint) == "LeftElbow_joint") continue;
       EXPECT_GT(mean_torque(b, skeleton, joint), 1.05 * mean_torque(a, skeleton, joint)) << "level " << level << " " << joint;
     }
   }

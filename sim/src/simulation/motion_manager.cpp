@@ -17,6 +17,12 @@ void MotionManager::hold(const Configuration& configuration) {
   motions_.clear();
 }
 
+void MotionManager::hold_root_and_joints(const Configuration& configuration, const std::vector<int>& joints) {
+  commanded_.root_position_m = configuration.root_position_m;
+  commanded_.root_orientation = configuration.root_orientation;
+  write_joints(configuration, joints, commanded_);
+}
+
 int MotionManager::start(const std::vector<int>& joints, std::vector<Configuration> key_postures, double target_time_s, double now_s,
                          std::optional<MotionGoal> goal) {
   if (key_postures.size() < 2) throw std::invalid_argument("a motion needs a start and a target posture");

@@ -1,6 +1,9 @@
 #include "veritas/sim/simulation.hpp"
 
+#include "veritas/sim/avatar_capsule.hpp"
+#include "veritas/sim/floor_graph.hpp"
 #include "veritas/sim/forward_kinematics.hpp"
+#include "veritas/sim/gait_planner.hpp"
 #include "veritas/sim/humanoid_body.hpp"
 #include "veritas/sim/ik_manager.hpp"
 #include "veritas/sim/joint_strength.hpp"
@@ -11,6 +14,7 @@
 #include "veritas/sim/rng.hpp"
 #include "veritas/sim/scene.hpp"
 #include "veritas/sim/scene_validation.hpp"
+#include "veritas/sim/walk_pose.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -266,7 +270,9 @@ std::vector<SimulationError> simulation_errors(const RunSetup& setup) {
             errors.emplace_back(xf, "the LookAt module has not landed yet: a scenario that looks at a PoI cannot run (remove the look task)");
             break;
           case R::WalkTo:
-            errors.emplace_back(xf, "the Gait module has not landed yet: a scenario that walks cannot run (place the avatar instead)");
+            // The Gait module moves the root along the planned gait kinematically; a level-2 root
+            // would need a balance controller to follow it, which is not built.
+            if (p.level == 2) errors.emplace_back(xf, "walking runs at levels 0 and 1 only (params.level): at level 2 the avatar has no balance controller to walk with");
             break;
           default: break;
         }
@@ -369,6 +375,15 @@ struct Simulation::State : TaskEnvironment {
   std::vector<dGeomID> moved_geoms;  // their geoms, tested against the space each step
   std::map<std::string, std::vector<std::pair<BoneGroup, std::string>>> meant_touches;
   std::vector<Touch> touches;  // this step's, reused
+
+  /// The Gait module (§3.3.2): the floor graph (built at the first walk), the walk under way and
+  /// when it began, why the last one could not start, and the joints a walk moves (the legs').
+  std::unique_ptr<FloorGraph> floor_graph;
+  std::optional<WalkPlan> walk;
+  double walk_start_s = 0.0;
+  std::string walk_failed;
+  std::vector<int> walk_joints;
+  int walks = 0;
   NewtonEulerSolver timing_solver;             // level 1: motions judged before they run
   std::vector<ExternalLoad> level1_loads;      // this step's, reused
   // add_chain_loads' scratch (it runs every step of a level-1 push or pull).
@@ -476,7 +491,7 @@ struct Simulation::State : TaskEnvironment {
   double distance_to_configuration(const std::string& chain, const std::string& configuration) override {
     return scene->distance_to_configuration(chain, configuration);
   }
-  bool humanoid_is_free() override { return motion.idle(); }
+  bool humanoid_is_free() override { return motion.idle() && !walk; }
   bool pose_feasible(const std::string& pose) override {
     for (const auto& [name, angles] : setup.scenario.poses.at(pose)) {
       const Joint& j = joint_of(skeleton, skeleton.find_joint(name));
@@ -685,6 +700,46 @@ struct Simulation::State : TaskEnvironment {
     return out;
   }
 
+  std::string walk_failure() override { return walk_failed; }
+
+  /// WalkTo (§3.3.2): a path over the floor graph from where the avatar stands to the goal, steps
+  /// along it (Eq. 45-48) with the user's gait; level 1 then follows it step by step, level 0 only
+  /// asks whether the path exists.
+  void start_walk(const TaskResult& x, double t) {
+    walk_failed.clear();
+    if (!floor_graph) floor_graph = std::make_unique<FloorGraph>(setup.scene, avatar_capsule(skeleton));
+    WalkRequest request;
+    const double floor_z = current.root_position_m.z() - skeleton.standing_root_height_m;
+    request.start_m = Vec3(current.root_position_m.x(), current.root_position_m.y(), floor_z);
+    const Vec3 forward = current.root_orientation * Vec3::UnitX();
+    request.start_heading_rad = std::atan2(forward.y(), forward.x());
+    request.goal_m = Vec3(x.position_m.at(0), x.position_m.at(1), x.position_m.size() > 2 ? x.position_m[2] : floor_z);
+    char name[64];
+    std::snprintf(name, sizeof name, "[%.3g, %.3g]", request.goal_m.x(), request.goal_m.y());
+    request.goal_name = name;
+    WalkResult r = plan_walk(*floor_graph, request, GaitCycle(setup.gait));
+    if (!r.plan) {
+      walk_failed = r.no_path;
+      return;
+    }
+    ++walks;
+    if (level == 0) return;  // data comparison: the way exists, nothing moves
+    walk = std::move(r.plan);
+    walk_start_s = t;
+    if (walk_joints.empty())
+      for (const char* j : {"LeftUpperLeg_joint", "RightUpperLeg_joint", "LeftKnee_joint", "RightKnee_joint", "LeftAnkle_joint", "RightAnkle_joint"})
+        if (const int k = skeleton.find_joint(j); k >= 0) walk_joints.push_back(k);
+    mark_moved(skeleton.root_bone());  // the whole body travels
+  }
+
+  /// Level 1, each step of a walk: the root and the legs where the plan has them at this time.
+  void follow_walk(double t_next) {
+    const double elapsed = t_next - walk_start_s;
+    apply_walk_sample(skeleton, walk_sample_at(*walk, std::min(elapsed, walk->duration_s)), current);
+    motion.hold_root_and_joints(current, walk_joints);
+    if (elapsed >= walk->duration_s) walk.reset();
+  }
+
   std::string planning_failure(const std::string& chain) override {
     const auto it = no_path.find(chain);
     return it == no_path.end() ? std::string() : it->second;
@@ -765,6 +820,7 @@ struct Simulation::State : TaskEnvironment {
         started(motion.start(pose_joints(x.pose), {motion.commanded(), pose_target(x.pose)}, x.duration_s, t), {}, nullptr);
         return;
       }
+      case R::WalkTo: start_walk(x, t); return;
       case R::FollowPoiSetPath:
         meant_touches[x.ik_chain] = touches_of(ik.chain(x.ik_chain), x.poi_set);
         follow_path(x, t);
@@ -1261,6 +1317,7 @@ struct Simulation::State : TaskEnvironment {
       watch_saturation();
     } else {
       current = motion.command(t_next);
+      if (level == 1 && walk) follow_walk(t_next);
       if (level == 1) {
         // The objects follow first: moving them is what loads the hand in this step.
         for (const Follow& f : follows) scene->set_dof_values(f.chain, follow_values(f, motion.progress(f.motion, t_next)));
@@ -1324,6 +1381,7 @@ struct Simulation::State : TaskEnvironment {
       r.notes.push_back(setup.params.planner ? "collision avoidance is off (params.collision.avoidance.enabled): reaches go straight between IK key postures"
                                              : "params.planner is none: reaches go straight between IK key postures");
     if (planning) r.notes.push_back("reaches are planned collision-free (" + std::string(planner_name(*setup.params.planner)) + "); poses and object-following paths go straight between key postures");
+    if (walks > 0 && level == 1) r.notes.push_back("walks follow the planned gait kinematically: root and leg angles from the Gait module, no balance");
     return r;
   }
 };

@@ -372,6 +372,14 @@ void TaskManager::apply(int node, int rule, const TaskResult& x, double time_s, 
       failures_.push_back({path, "cannot_push", env.distance_to_configuration(x.dof_chain, x.configuration), x.message, time_s,
                            env.saturated_joint(x.dof_chain)});
       return;
+    case R::WalkTo:
+      env.perform(x);
+      // The Gait module found no way over the floor: the walk fails before a step is taken.
+      if (const std::string why = env.walk_failure(); !why.empty()) {
+        failures_.push_back({path, "no_path", std::nullopt, x.message.empty() ? why : x.message + ": " + why, time_s, ""});
+        for (int n = node; n >= 0; n = nodes_[static_cast<std::size_t>(n)].parent) finish(n, TaskState::Failed, time_s, n == node ? why : std::string());
+      }
+      return;
     default:
       env.perform(x);
       return;

@@ -52,6 +52,9 @@ class MotionManager {
   /// The posture held where no motion runs (initial posture, ApplyPoseInstantly).
   void hold(const Configuration& configuration);
   const Configuration& commanded() const { return commanded_; }
+  /// The root and these joints held where `configuration` has them, the running motions kept (a
+  /// walk moves the root and the legs while the arms may move on).
+  void hold_root_and_joints(const Configuration& configuration, const std::vector<int>& joints);
 
   /// Starts a motion of `joints` through `key_postures` (the first is where it starts; the last
   /// is its target) over the target time (Eq. 49: after the pre-action delay, slowed by the

@@ -25,6 +25,7 @@
 #include "veritas/sim/motion_manager.hpp"
 #include "veritas/sim/motion_planner.hpp"
 #include "veritas/sim/unintended_collisions.hpp"
+#include "veritas/sim/user_model.hpp"
 #include "veritas/sim/scenario_description.hpp"
 #include "veritas/sim/scene_description.hpp"
 #include "veritas/sim/simulation_level.hpp"
@@ -76,6 +77,7 @@ struct RunSetup {
   ScenarioDescription scenario;  ///< actions already expanded into rules
   AvatarPlacement avatar;
   CognitionParameters cognition;
+  GaitCapabilities gait;  ///< the user model's (the walk action's steps and cadence)
   SimulationParameters params;
 };
 

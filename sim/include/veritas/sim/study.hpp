@@ -23,6 +23,7 @@ struct StudyUser {
   std::string name;
   Skeleton skeleton;
   CognitionParameters cognition;
+  GaitCapabilities gait;
   /// The user's own placement (its avatar overrides already merged over the job's, whole); none:
   /// the job's, StudySpec::avatar.
   std::optional<AvatarPlacement> avatar;

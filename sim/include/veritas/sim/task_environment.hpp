@@ -38,6 +38,9 @@ class TaskEnvironment {
     (void)ik_chain;
     return {};
   }
+  /// Why the last WalkTo found no path over the floor ("no_path: ..."), read right after perform();
+  /// empty when it walks.
+  virtual std::string walk_failure() { return {}; }
 
   // ---- actions ----
   /// Carries out a result that acts on the avatar or the scene: MoveEndEffectorsToPoiSet,
