@@ -15,6 +15,17 @@ namespace {
 constexpr std::array<std::string_view, 9> kVisionTypes = {"protanopia",  "deuteranopia", "tritanopia",
                                                           "protanomaly", "deuteranomaly", "tritanomaly",
                                                           "glaucoma",    "macular_degeneration", "glare"};
+/// The one parameter of the field impairments (degrees from the line of sight), its upper bound.
+struct VisionParameter {
+  std::string_view type;
+  std::string_view name;
+  double max_deg;
+  const char* unit;
+};
+constexpr std::array<VisionParameter, 2> kVisionParameters = {{
+    {"glaucoma", "remaining_field_deg", 120.0, "deg: radius of the remaining field around the line of sight"},
+    {"macular_degeneration", "scotoma_deg", 60.0, "deg: radius of the central scotoma"},
+}};
 constexpr std::array<int, 11> kAudiogramHz = {125, 250, 500, 750, 1000, 1500, 2000, 3000, 4000, 6000, 8000};
 
 std::string num(double v) {
@@ -219,15 +230,7 @@ void check_rest(const UserModel& m, Checker& c) {
     c.add("/look/max_head_velocity_deg_s", "must be a number > 0 deg/s, got " + deg(m.look.max_head_velocity_rad_s));
   if (!(finite(m.look.max_eye_velocity_rad_s) && m.look.max_eye_velocity_rad_s > 0.0))
     c.add("/look/max_eye_velocity_deg_s", "must be a number > 0 deg/s, got " + deg(m.look.max_eye_velocity_rad_s));
-  for (std::size_t i = 0; i < m.vision.impairments.size(); ++i) {
-    const VisionImpairment& v = m.vision.impairments[i];
-    const std::string vp = at("/vision/impairments", i);
-    if (std::find(kVisionTypes.begin(), kVisionTypes.end(), v.type) == kVisionTypes.end())
-      c.add(at(vp, "type"), "unknown vision impairment \"" + v.type + "\" (valid: " + join(kVisionTypes) + ")");
-    c.range(at(vp, "severity"), v.severity, 0.0, 1.0, false, false, "");
-    for (const auto& [key, value] : v.parameters)
-      if (!finite(value)) c.add(at(vp, key), "must be a finite number");
-  }
+  for (UserModelError& e : vision_capability_errors(m.vision)) c.errors.push_back(std::move(e));
   const auto ear = [&](const std::map<int, double>& a, const char* side) {
     for (const auto& [hz, db] : a) {
       const std::string p = at(at("/hearing/audiogram_db_hl", side), std::to_string(hz));
@@ -245,6 +248,30 @@ void check_rest(const UserModel& m, Checker& c) {
 }
 
 }  // namespace
+
+std::vector<UserModelError> vision_capability_errors(const VisionCapabilities& vision) {
+  Checker c;
+  for (std::size_t i = 0; i < vision.impairments.size(); ++i) {
+    const VisionImpairment& v = vision.impairments[i];
+    const std::string vp = at("/vision/impairments", i);
+    if (std::find(kVisionTypes.begin(), kVisionTypes.end(), v.type) == kVisionTypes.end())
+      c.add(at(vp, "type"), "unknown vision impairment \"" + v.type + "\" (valid: " + join(kVisionTypes) + ")");
+    c.range(at(vp, "severity"), v.severity, 0.0, 1.0, false, false, "");
+    // The field parameters of the Vision Model (vision_filter.hpp): each type's own, required.
+    const VisionParameter* own = nullptr;
+    for (const VisionParameter& f : kVisionParameters)
+      if (f.type == v.type) own = &f;
+    for (const auto& [key, value] : v.parameters) {
+      if (own == nullptr || key != own->name)
+        c.add(at(vp, key), "unknown parameter \"" + key + "\" for " + v.type + " (valid: " +
+                               (own != nullptr ? std::string(own->name) : std::string("none besides type and severity")) + ")");
+      else c.range(at(vp, key), value, 0.0, own->max_deg, true, false, own->unit);
+    }
+    if (own != nullptr && v.parameters.count(std::string(own->name)) == 0)
+      c.add(at(vp, own->name), std::string("is required for ") + v.type + " (" + own->unit + ")");
+  }
+  return std::move(c.errors);
+}
 
 std::span<const std::string_view> vision_impairment_types() { return kVisionTypes; }
 std::span<const int> audiogram_frequencies_hz() { return kAudiogramHz; }

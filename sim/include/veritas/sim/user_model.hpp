@@ -141,6 +141,11 @@ std::vector<UserModelError> user_model_errors(const UserModel& model);
 /// Throws the first of user_model_errors(), if any.
 void validate_user_model(const UserModel& model);
 
+/// The vision part of user_model_errors() (fields "/vision/impairments/0/severity"): known types,
+/// severity in [0, 1], each field impairment's own parameter (glaucoma `remaining_field_deg` in
+/// (0, 120], macular_degeneration `scotoma_deg` in (0, 60]) present, no other parameter.
+std::vector<UserModelError> vision_capability_errors(const VisionCapabilities& vision);
+
 /// `skeleton` with the joint overrides of `model` applied (no validation, no training).
 void apply_joint_overrides(Skeleton& skeleton, const UserModel& model);
 
