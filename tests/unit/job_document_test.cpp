@@ -330,7 +330,7 @@ TEST(UserPlacement, BadOverridesGiveEveryErrorWithItsPointer) {
   EXPECT_NE(message_at(errors, "/user_models/0/avatar/mesh").find("cannot have its own avatar mesh"), std::string::npos);
   EXPECT_NE(message_at(errors, "/user_models/0/avatar/root/fixd").find("valid: position, heading_deg, fixed"), std::string::npos);
   EXPECT_NE(message_at(errors, "/user_models/0/avatar/initial_pose").find("valid: standing, seated"), std::string::npos);
-  EXPECT_NE(message_at(errors, "/user_models/1/preset").find("valid: elderly, fully-capable"), std::string::npos);
+  EXPECT_NE(message_at(errors, "/user_models/1/preset").find("elderly, fully-capable"), std::string::npos);
   EXPECT_NE(message_at(errors, "/user_models/2/avatar").find("must be an object with the keys root, initial_pose"), std::string::npos);
   EXPECT_NE(message_at(errors, "/user_models/3/colour").find("valid: preset, avatar"), std::string::npos);
 }

@@ -30,7 +30,7 @@ using sim::Vec3;
 
 namespace {
 
-const std::vector<std::string> kPresets = {"elderly", "fully-capable", "hemiparesis", "rheumatoid-arthritis", "spinal-cord-injury"};
+const std::vector<std::string> kPresets = {"cataract-glare", "deuteranomaly", "deuteranopia", "elderly", "fully-capable", "glaucoma", "hemiparesis", "low-frequency-rising", "macular-degeneration", "noise-induced-mild", "noise-induced-severe", "otitis", "otosclerosis", "presbycusis-mild", "presbycusis-moderate", "profound-residual-low", "protanomaly", "protanopia", "rheumatoid-arthritis", "spinal-cord-injury", "tritanomaly", "tritanopia"};
 
 sim::Skeleton preset_skeleton(const std::string& name) { return sim::build_user_skeleton(api::preset_user_model(name)); }
 
@@ -169,7 +169,7 @@ json everything_document() {
                  {"bone": "Head", "posture": "seated", "mass_kg": 0.5}],
     "gait": {"cadence_steps_per_min": 100, "step_length_m": {"left": 0.6, "right": 0.58}, "stance_fraction": 0.63, "max_turn_deg": 40},
     "look": {"max_head_velocity_deg_s": 150, "max_eye_velocity_deg_s": 400},
-    "vision": {"impairments": [{"type": "deuteranomaly", "severity": 0.6}, {"type": "glaucoma", "severity": 0.4, "field_deg": 20}]},
+    "vision": {"impairments": [{"type": "deuteranomaly", "severity": 0.6}, {"type": "glaucoma", "severity": 0.4, "remaining_field_deg": 20}]},
     "hearing": {"audiogram_db_hl": {"left": {"125": 5, "250": 5, "500": 10, "750": 10, "1000": 15, "1500": 20, "2000": 25, "3000": 30,
                                              "4000": 40, "6000": 45, "8000": 50},
                                     "right": {"4000": 35}}},
@@ -363,9 +363,9 @@ TEST(UserModelDocument, UnknownPresetNamesTheValidOnes) {
   } catch (const api::DocumentError& e) {
     ASSERT_EQ(e.errors().size(), 1u);
     EXPECT_EQ(e.errors()[0].pointer, "/user_models/2");
-    EXPECT_EQ(e.errors()[0].message,
-              "unknown preset \"athlete\" (valid: preset:elderly, preset:fully-capable, preset:hemiparesis, "
-              "preset:rheumatoid-arthritis, preset:spinal-cord-injury)");
+    std::string valid;
+    for (const std::string& name : kPresets) valid += (valid.empty() ? "preset:" : ", preset:") + name;
+    EXPECT_EQ(e.errors()[0].message, "unknown preset \"athlete\" (valid: " + valid + ")");
   }
   EXPECT_THROW(api::resolve_user_model(json("elderly"), "/user_models/0"), api::DocumentError);
   EXPECT_THROW(api::resolve_user_model(json(3), "/user_models/0"), api::DocumentError);
@@ -391,7 +391,9 @@ TEST(UserModelDocument, AJobEntryMayBeAPresetObjectAndCarryAnAvatar) {
     EXPECT_EQ(e.errors()[0].pointer, "/user_models/1/name");
     EXPECT_EQ(e.errors()[0].message, "unknown key \"name\" (valid: preset, avatar)");
     EXPECT_EQ(e.errors()[1].pointer, "/user_models/1/preset");
-    EXPECT_EQ(e.errors()[1].message, "unknown preset \"athlete\" (valid: elderly, fully-capable, hemiparesis, rheumatoid-arthritis, spinal-cord-injury)");
+    std::string valid;
+    for (const std::string& name : kPresets) valid += (valid.empty() ? "" : ", ") + name;
+    EXPECT_EQ(e.errors()[1].message, "unknown preset \"athlete\" (valid: " + valid + ")");
   }
 }
 
@@ -407,7 +409,7 @@ TEST(UserModelDocument, RoundTripsAreLossless) {
   const sim::UserModel m = api::parse_user_model(everything_document());
   EXPECT_DOUBLE_EQ(m.joints.at("RightShoulder_joint").rom_rad[0]->max_rad, deg_to_rad(120));
   EXPECT_FALSE(m.joints.at("RightShoulder_joint").rom_rad[1].has_value());
-  EXPECT_EQ(m.vision.impairments[1].parameters.at("field_deg"), 20.0);
+  EXPECT_EQ(m.vision.impairments[1].parameters.at("remaining_field_deg"), 20.0);
   EXPECT_EQ(m.hearing.right_db_hl.at(4000), 35.0);
   EXPECT_EQ(api::user_model_to_json(m)["joints"]["RightShoulder_joint"]["rom_deg"][0], json::array({-40, 120}));
 }
