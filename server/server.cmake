@@ -8,7 +8,7 @@ add_library(veritas_server_core STATIC
   src/options.cpp src/logger.cpp src/crypto.cpp src/metrics.cpp src/http_common.cpp src/router.cpp
   src/stream_hub.cpp src/websocket_session.cpp src/stored_study.cpp src/asset_files.cpp src/dispatcher.cpp
   src/app.cpp src/routes.cpp src/routes_catalog.cpp src/routes_ops.cpp src/routes_jobs.cpp src/routes_runs.cpp
-  src/routes_assets.cpp src/http_session.cpp)
+  src/routes_assets.cpp src/routes_senses.cpp src/http_session.cpp)
 target_include_directories(veritas_server_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(veritas_server_core PUBLIC veritas::api veritas::storage veritas_worker_pool Boost::headers
                       Threads::Threads OpenSSL::Crypto assimp::assimp PRIVATE veritas_warnings)

@@ -8,7 +8,8 @@ void register_catalog_routes(App& app);  // openapi, schemas, skeleton, presets,
 void register_job_routes(App& app);      // jobs, cancel, delete, results, csv, compare
 void register_run_routes(App& app);      // runs, timeseries, frames, motion.bvh
 void register_asset_routes(App& app);    // assets
-void register_ops_routes(App& app);      // healthz, readyz, metrics, sense filters
+void register_ops_routes(App& app);      // healthz, readyz, metrics
+void register_sense_routes(App& app);    // vision and hearing filters
 
 /// The request body as JSON within the server's limits: 400 for a syntax error, 422 (with the
 /// pointer) for a limit or a non-finite number.

@@ -1,4 +1,4 @@
-// Health, readiness, Prometheus metrics, and the sense filters (not yet: the senses module).
+// Health, readiness and Prometheus metrics.
 #include "routes.hpp"
 
 namespace veritas::server {
@@ -23,14 +23,6 @@ void register_ops_routes(App& app) {
                       "/metrics answers loopback clients only (start the server with --metrics-public to change that)", {}, std::nullopt};
     return text_response(http::status::ok, app.metrics.exposition(), "text/plain; version=0.0.4");
   });
-  auto not_yet = [](const std::string& what) {
-    return [what](RequestContext&) -> Response {
-      throw HttpError{http::status::not_implemented, "Not implemented yet",
-                      what + " needs the senses module (vision and hearing models), which has not landed", {}, std::nullopt};
-    };
-  };
-  r.add(http::verb::post, "/api/v1/vision/filter", Access::Key, not_yet("the vision filter"));
-  r.add(http::verb::post, "/api/v1/hearing/filter", Access::Key, not_yet("the hearing filter"));
 }
 
 }  // namespace veritas::server

@@ -5,9 +5,12 @@ find_package(Boost 1.74 REQUIRED)
 find_package(Threads REQUIRED)
 
 add_executable(test_server server_fixture.cpp server_jobs_test.cpp server_requests_test.cpp server_resilience_test.cpp
-               server_openapi_test.cpp)
+               server_openapi_test.cpp server_senses_test.cpp)
+# OpenCV makes and reads the images of the sense-filter tests.
+find_package(OpenCV REQUIRED COMPONENTS core imgcodecs)
+target_include_directories(test_server SYSTEM PRIVATE ${OpenCV_INCLUDE_DIRS})
 target_link_libraries(test_server PRIVATE Boost::headers Threads::Threads nlohmann_json::nlohmann_json GTest::gtest_main
-                      veritas_warnings)
+                      opencv_core opencv_imgcodecs veritas_warnings)
 target_compile_definitions(test_server PRIVATE
   VERITAS_SERVER_EXE="$<TARGET_FILE:veritas-server>" VERITAS_SIM_EXE="$<TARGET_FILE:veritas-sim>"
   VERITAS_EXAMPLES_DIR="${PROJECT_SOURCE_DIR}/examples" VERITAS_TEST_DATA_DIR="${PROJECT_SOURCE_DIR}/tests/data"

@@ -140,7 +140,11 @@ std::vector<BadRequest> catalogue() {
                "application/octet-stream"});
   c.push_back({"idempotency key too long", "POST", jobs, example().dump(), 422, "/headers/Idempotency-Key",
                {{"Idempotency-Key", std::string(300, 'k')}}});
-  c.push_back({"vision filter before the senses module", "POST", "/api/v1/vision/filter", "x", 501, "", {}, ServerProcess::kAliceKey, "image/png"});
+  // The sense filters (their own cases: server_senses_test.cpp).
+  c.push_back({"vision filter of a body that is no image", "POST", "/api/v1/vision/filter?profile=protanopia", "x", 422, "", {},
+               ServerProcess::kAliceKey, "image/png"});
+  c.push_back({"hearing filter without a profile", "POST", "/api/v1/hearing/filter", "x", 422, "/query/profile", {}, ServerProcess::kAliceKey,
+               "audio/wav"});
   return c;
 }
 
