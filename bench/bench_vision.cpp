@@ -91,13 +91,19 @@ VisionCapabilities whole_stack() {
 }
 BENCHMARK_CAPTURE(BM_Filter, whole_stack, whole_stack())->Unit(benchmark::kMillisecond);
 
-void BM_HearingFilter10sMono(benchmark::State& state) {
+Audio noise_clip() {
   Audio clip;
   clip.sample_rate_hz = 44100;
   clip.channels.emplace_back(441000);
   std::mt19937 rng(7);
   std::normal_distribution<float> noise(0.0f, 0.1f);
   for (float& s : clip.channels[0]) s = noise(rng);
+  return clip;
+}
+
+// Two different ears: one forward and two inverse transforms.
+void BM_HearingFilter10sMono(benchmark::State& state) {
+  const Audio clip = noise_clip();
   HearingCapabilities h;
   h.left_db_hl = {{125, 10}, {250, 10}, {500, 15}, {1000, 20}, {2000, 30}, {4000, 60}, {8000, 70}};
   h.right_db_hl = {{125, 20}, {1000, 30}, {8000, 40}};
@@ -107,6 +113,19 @@ void BM_HearingFilter10sMono(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_HearingFilter10sMono)->Unit(benchmark::kMillisecond);
+
+// Both ears alike (every hearing preset): one forward and one inverse transform.
+void BM_HearingFilter10sMonoSymmetric(benchmark::State& state) {
+  const Audio clip = noise_clip();
+  HearingCapabilities h;
+  h.left_db_hl = {{125, 11.5}, {250, 11.5}, {500, 13.5}, {1000, 15.4}, {2000, 26.9}, {3000, 44.2}, {4000, 61.5}, {6000, 69.2}, {8000, 84.6}};
+  h.right_db_hl = h.left_db_hl;
+  for (auto _ : state) {
+    Audio out = filter_hearing(clip, h);
+    benchmark::DoNotOptimize(out.channels[0].data());
+  }
+}
+BENCHMARK(BM_HearingFilter10sMonoSymmetric)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -26,11 +26,22 @@ namespace {
 std::vector<float> bin_gains(const std::map<int, double>& audiogram, int size, int rate_hz) {
   std::vector<float> gains(static_cast<std::size_t>(size / 2 + 1), 1.0f);
   if (audiogram.empty()) return gains;
-  // The level is piecewise linear in log2 f: walk the bins and the segments together.
+  // Exact at every bin up to 250 Hz (where a bin is a large share of the frequency), then every
+  // 16th bin with linear interpolation between: the gain is smooth there, and exp per bin of a
+  // 10 s sound would cost more than the transforms.
   const double bin_hz = static_cast<double>(rate_hz) / size;
-  for (std::size_t k = 0; k < gains.size(); ++k) {
+  const auto exact = [&](std::size_t k) {
     const double f = std::max(1.0, static_cast<double>(k) * bin_hz);
-    gains[k] = static_cast<float>(std::exp(-hearing_level_db(audiogram, f) * (std::log(10.0) / 20.0)));
+    return static_cast<float>(std::exp(-hearing_level_db(audiogram, f) * (std::log(10.0) / 20.0)));
+  };
+  const std::size_t dense = std::min(gains.size(), static_cast<std::size_t>(250.0 / bin_hz) + 1);
+  for (std::size_t k = 0; k < dense; ++k) gains[k] = exact(k);
+  constexpr std::size_t kStep = 16;
+  for (std::size_t k = dense; k < gains.size(); k += kStep) {
+    const std::size_t end = std::min(gains.size() - 1, k + kStep);
+    const float g0 = exact(k), g1 = exact(end);
+    for (std::size_t j = k; j < end; ++j) gains[j] = g0 + (g1 - g0) * static_cast<float>(j - k) / static_cast<float>(end - k);
+    gains[end] = g1;
   }
   return gains;
 }
@@ -79,10 +90,19 @@ Audio filter_hearing(const Audio& input, const HearingCapabilities& hearing) {
     cv::dft(row, spectrum);
     return spectrum;
   };
-  const cv::Mat left = spectrum_of(input.channels.front());
-  const cv::Mat right = input.channels.size() == 2 ? spectrum_of(input.channels.back()) : left;
-  out.channels.push_back(apply_gains(left, bin_gains(hearing.left_db_hl, size, input.sample_rate_hz), frames));
-  out.channels.push_back(apply_gains(right, bin_gains(hearing.right_db_hl, size, input.sample_rate_hz), frames));
+  const cv::Mat left = hearing.left_db_hl.empty() ? cv::Mat() : spectrum_of(input.channels.front());
+  const cv::Mat right = hearing.right_db_hl.empty() ? cv::Mat()
+                        : input.channels.size() == 2 || left.empty() ? spectrum_of(input.channels.back())
+                                                                     : left;
+  // An ear with no audiogram hears the input as it is; a mono sound heard by two equal ears needs
+  // one inverse transform, not two.
+  const auto heard = [&](const cv::Mat& spectrum, const std::map<int, double>& audiogram, std::size_t channel) {
+    if (audiogram.empty()) return input.channels[channel];
+    return apply_gains(spectrum, bin_gains(audiogram, size, input.sample_rate_hz), frames);
+  };
+  out.channels.push_back(heard(left, hearing.left_db_hl, 0));
+  if (input.channels.size() == 1 && hearing.right_db_hl == hearing.left_db_hl) out.channels.push_back(out.channels.front());
+  else out.channels.push_back(heard(right, hearing.right_db_hl, input.channels.size() - 1));
   return out;
 }
 

@@ -106,32 +106,55 @@ const SrgbTables& srgb_tables() {
 }
 }  // namespace detail
 
-void apply_colour_deficiency(cv::Mat& bgr, const ColourDeficiencyModel& model) {
-  if (bgr.type() != CV_8UC3) throw std::invalid_argument("apply_colour_deficiency needs an 8-bit BGR image (CV_8UC3)");
+namespace {
+
+/// One pass over the pixels. The matrices and tables are held in locals: the 8-bit stores may
+/// alias anything, and reloading them after every store cost a factor of several.
+template <bool kTwoPlanes>
+void colour_pass(cv::Mat& bgr, const ColourDeficiencyModel& model) {
   const detail::SrgbTables& t = detail::srgb_tables();
-  // The matrices as float, indexed for BGR pixels: out_r = a[0] r + a[1] g + a[2] b, ...
-  std::array<float, 9> a{};
-  std::array<float, 9> b{};
-  for (std::size_t i = 0; i < 9; ++i) {
-    a[i] = static_cast<float>(model.plane_a[i]);
-    b[i] = static_cast<float>(model.two_planes ? model.plane_b[i] : model.plane_a[i]);
-  }
-  const float nr = static_cast<float>(model.separation_normal[0]);
-  const float ng = static_cast<float>(model.separation_normal[1]);
-  const float nb = static_cast<float>(model.separation_normal[2]);
-  const bool two = model.two_planes;
-  for (int y = 0; y < bgr.rows; ++y) {
+  const float* const decode = t.decode.data();
+  const std::uint8_t* const encode = t.encode.data();
+  const auto f = [](double v) { return static_cast<float>(v); };
+  const ColourMatrix& a = model.plane_a;
+  const ColourMatrix& b = kTwoPlanes ? model.plane_b : model.plane_a;
+  const float a0 = f(a[0]), a1 = f(a[1]), a2 = f(a[2]), a3 = f(a[3]), a4 = f(a[4]), a5 = f(a[5]), a6 = f(a[6]), a7 = f(a[7]), a8 = f(a[8]);
+  const float b0 = f(b[0]), b1 = f(b[1]), b2 = f(b[2]), b3 = f(b[3]), b4 = f(b[4]), b5 = f(b[5]), b6 = f(b[6]), b7 = f(b[7]), b8 = f(b[8]);
+  const float nr = f(model.separation_normal[0]), ng = f(model.separation_normal[1]), nb = f(model.separation_normal[2]);
+  const auto code = [encode](float linear) {
+    const float x = std::min(1.0f, std::max(0.0f, linear));
+    return encode[static_cast<int>(x * detail::SrgbTables::kEncodeSteps + 0.5f)];
+  };
+  const int rows = bgr.isContinuous() ? 1 : bgr.rows;
+  const int cols = bgr.isContinuous() ? bgr.rows * bgr.cols : bgr.cols;
+  for (int y = 0; y < rows; ++y) {
     std::uint8_t* p = bgr.ptr<std::uint8_t>(y);
-    for (int x = 0; x < bgr.cols; ++x, p += 3) {
-      const float lb = t.decode[p[0]];
-      const float lg = t.decode[p[1]];
-      const float lr = t.decode[p[2]];
-      const std::array<float, 9>& m = (!two || lr * nr + lg * ng + lb * nb >= 0.0f) ? a : b;
-      p[2] = t.encode_clamped(m[0] * lr + m[1] * lg + m[2] * lb);
-      p[1] = t.encode_clamped(m[3] * lr + m[4] * lg + m[5] * lb);
-      p[0] = t.encode_clamped(m[6] * lr + m[7] * lg + m[8] * lb);
+    for (int x = 0; x < cols; ++x, p += 3) {
+      const float lb = decode[p[0]], lg = decode[p[1]], lr = decode[p[2]];
+      float r, g, bl;
+      if (!kTwoPlanes || lr * nr + lg * ng + lb * nb >= 0.0f) {
+        r = a0 * lr + a1 * lg + a2 * lb;
+        g = a3 * lr + a4 * lg + a5 * lb;
+        bl = a6 * lr + a7 * lg + a8 * lb;
+      } else {
+        r = b0 * lr + b1 * lg + b2 * lb;
+        g = b3 * lr + b4 * lg + b5 * lb;
+        bl = b6 * lr + b7 * lg + b8 * lb;
+      }
+      const std::uint8_t cr = code(r), cg = code(g), cb = code(bl);
+      p[0] = cb;
+      p[1] = cg;
+      p[2] = cr;
     }
   }
+}
+
+}  // namespace
+
+void apply_colour_deficiency(cv::Mat& bgr, const ColourDeficiencyModel& model) {
+  if (bgr.type() != CV_8UC3) throw std::invalid_argument("apply_colour_deficiency needs an 8-bit BGR image (CV_8UC3)");
+  if (model.two_planes) colour_pass<true>(bgr, model);
+  else colour_pass<false>(bgr, model);
 }
 
 }  // namespace veritas::sim

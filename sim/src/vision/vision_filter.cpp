@@ -25,33 +25,39 @@ double smoothstep(double edge0, double edge1, double x) {
 // Soft edges of the field filters (estimate): a tenth of the radius, at least 2 degrees.
 double edge_width_deg(double radius_deg) { return std::max(2.0, 0.1 * radius_deg); }
 
-/// A blur of the image over about `sigma_fraction` of its width, computed at a quarter of the
-/// resolution (the global filters need only the low spatial frequencies; a full-size Gaussian of
-/// that width would cost most of the frame budget).
-cv::Mat low_pass(const cv::Mat& image, double sigma_fraction) {
+/// A Gaussian blur of `sigma_px`, computed on the image shrunk so that the blur is about 2 pixels
+/// there (the global filters need only the low spatial frequencies; a full-size Gaussian that wide
+/// would cost most of the frame budget).
+cv::Mat low_pass(const cv::Mat& image, double sigma_px) {
+  const int shrink = std::clamp(static_cast<int>(sigma_px / 2.0), 1, 16);
   cv::Mat small;
-  const cv::Size size(std::max(1, image.cols / 4), std::max(1, image.rows / 4));
-  cv::resize(image, small, size, 0, 0, cv::INTER_AREA);
-  const double sigma = std::max(0.8, sigma_fraction * small.cols);
+  cv::resize(image, small, cv::Size(std::max(1, image.cols / shrink), std::max(1, image.rows / shrink)), 0, 0, cv::INTER_AREA);
+  const double sigma = std::max(0.8, sigma_px / shrink);
   cv::GaussianBlur(small, small, cv::Size(0, 0), sigma, sigma, cv::BORDER_REPLICATE);
   cv::Mat up;
   cv::resize(small, up, image.size(), 0, 0, cv::INTER_LINEAR);
   return up;
 }
 
-/// Mixes every pixel toward `other` by weight(r_px), r_px its distance from the image centre.
+/// Mixes every pixel of `bgr` toward `other` (same size) by weight(r_px), r_px its distance from
+/// (cx, cy). Pixels nearer than `r_zero` keep their value (weight 0 there): each row skips them.
 template <class Weight>
-void radial_mix(cv::Mat& bgr, const cv::Mat& other, Weight weight) {
-  const double cx = 0.5 * (bgr.cols - 1);
-  const double cy = 0.5 * (bgr.rows - 1);
+void radial_mix(cv::Mat& bgr, const cv::Mat& other, double cx, double cy, double r_zero, Weight weight) {
   for (int y = 0; y < bgr.rows; ++y) {
-    std::uint8_t* p = bgr.ptr<std::uint8_t>(y);
-    const std::uint8_t* q = other.ptr<std::uint8_t>(y);
+    std::uint8_t* row = bgr.ptr<std::uint8_t>(y);
+    const std::uint8_t* other_row = other.ptr<std::uint8_t>(y);
     const double dy = y - cy;
-    for (int x = 0; x < bgr.cols; ++x, p += 3, q += 3) {
+    const double half_chord = r_zero * r_zero > dy * dy ? std::sqrt(r_zero * r_zero - dy * dy) : -1.0;
+    const int skip_from = half_chord < 0.0 ? bgr.cols : std::max(0, static_cast<int>(std::ceil(cx - half_chord)));
+    const int skip_to = half_chord < 0.0 ? bgr.cols : std::min(bgr.cols, static_cast<int>(std::floor(cx + half_chord)) + 1);
+    for (int x = 0; x < bgr.cols; ++x) {
+      if (x == skip_from) x = skip_to;
+      if (x >= bgr.cols) break;
       const double dx = x - cx;
       const float w = static_cast<float>(weight(std::sqrt(dx * dx + dy * dy)));
       if (w <= 0.0f) continue;
+      std::uint8_t* p = row + 3 * x;
+      const std::uint8_t* q = other_row + 3 * x;
       for (int k = 0; k < 3; ++k) p[k] = static_cast<std::uint8_t>(p[k] + w * (static_cast<float>(q[k]) - p[k]) + 0.5f);
     }
   }
@@ -81,8 +87,33 @@ void apply_glaucoma(cv::Mat& bgr, double remaining_field_deg, double severity, c
   // Lost field: black at severity 1. Full loss at the radius, full sight one edge width inside.
   const double inner = field_radius_px(std::max(0.0, remaining_field_deg - edge_width_deg(remaining_field_deg)), bgr.cols, view);
   const double outer = field_radius_px(remaining_field_deg, bgr.cols, view);
-  const cv::Mat black = cv::Mat::zeros(bgr.size(), bgr.type());
-  radial_mix(bgr, black, [&](double r) { return severity * smoothstep(inner, outer, r); });
+  const double cx = 0.5 * (bgr.cols - 1), cy = 0.5 * (bgr.rows - 1);
+  const float keep = static_cast<float>(1.0 - severity);
+  const auto darken = [keep](std::uint8_t* p, int count) {
+    for (int i = 0; i < 3 * count; ++i) p[i] = static_cast<std::uint8_t>(keep * p[i] + 0.5f);
+  };
+  // Per row: darkened outside the outer chord, untouched inside the inner one, the soft edge between.
+  for (int y = 0; y < bgr.rows; ++y) {
+    std::uint8_t* row = bgr.ptr<std::uint8_t>(y);
+    const double dy = y - cy;
+    if (dy * dy >= outer * outer) {
+      darken(row, bgr.cols);
+      continue;
+    }
+    const double chord = std::sqrt(outer * outer - dy * dy);
+    const int from = std::clamp(static_cast<int>(std::ceil(cx - chord)), 0, bgr.cols);
+    const int to = std::clamp(static_cast<int>(std::floor(cx + chord)) + 1, from, bgr.cols);
+    darken(row, from);
+    darken(row + 3 * to, bgr.cols - to);
+    const double inner_chord = inner * inner > dy * dy ? std::sqrt(inner * inner - dy * dy) : -1.0;
+    for (int x = from; x < to; ++x) {
+      const double dx = x - cx;
+      if (std::fabs(dx) < inner_chord) continue;
+      const float w = static_cast<float>(severity * smoothstep(inner, outer, std::sqrt(dx * dx + dy * dy)));
+      std::uint8_t* p = row + 3 * x;
+      for (int k = 0; k < 3; ++k) p[k] = static_cast<std::uint8_t>((1.0f - w) * p[k] + 0.5f);
+    }
+  }
 }
 
 void apply_macular_degeneration(cv::Mat& bgr, double scotoma_deg, double severity, const VisionView& view) {
@@ -93,52 +124,71 @@ void apply_macular_degeneration(cv::Mat& bgr, double scotoma_deg, double severit
   const double ring = field_radius_px(2.0 * scotoma_deg, bgr.cols, view);
   // Contrast loss around the scotoma: toward the local mean (estimate: 70 % lost at its border,
   // none at twice its radius); the scotoma itself: a dark blur (estimate: 25 % of the mean).
-  const cv::Mat mean = low_pass(bgr, 0.05);
-  radial_mix(bgr, mean, [&](double r) { return severity * 0.7 * (1.0 - smoothstep(lost, ring, r)); });
+  // Only the disc out to twice the radius changes: the blur is computed on it (with a margin).
+  const double cx = 0.5 * (bgr.cols - 1), cy = 0.5 * (bgr.rows - 1);
+  const double reach = std::max(ring, lost_edge) + 0.05 * bgr.cols + 2.0;
+  const cv::Rect disc = cv::Rect(static_cast<int>(std::floor(cx - reach)), static_cast<int>(std::floor(cy - reach)),
+                                 static_cast<int>(2 * reach) + 2, static_cast<int>(2 * reach) + 2) &
+                        cv::Rect(0, 0, bgr.cols, bgr.rows);
+  cv::Mat roi = bgr(disc);
+  const double rx = cx - disc.x, ry = cy - disc.y;
+  const cv::Mat mean = low_pass(roi, 0.05 * bgr.cols);  // estimate: a twentieth of the width
+  radial_mix(roi, mean, rx, ry, 0.0, [&](double r) { return severity * 0.7 * (1.0 - smoothstep(lost, ring, r)); });
   cv::Mat dark;
   mean.convertTo(dark, CV_8UC3, 0.25);
-  radial_mix(bgr, dark, [&](double r) { return severity * (1.0 - smoothstep(lost, lost_edge, r)); });
+  radial_mix(roi, dark, rx, ry, 0.0, [&](double r) { return severity * (1.0 - smoothstep(lost, lost_edge, r)); });
 }
 
 void apply_glare(cv::Mat& bgr, double severity) {
   check_image(bgr);
   if (severity <= 0.0) return;
   const detail::SrgbTables& t = detail::srgb_tables();
-  // In linear light: scattered light adds, so glare is a sum of the image and its veil.
-  cv::Mat linear(bgr.size(), CV_32FC3);
-  cv::Mat bright(bgr.size(), CV_32FC1);
+  const float* const decode = t.decode.data();
+  // Both blurs work at a quarter of the resolution: the veil and the contour loss are low
+  // spatial frequencies. The veil adds in linear light (scattered light sums).
+  cv::Mat small;
+  cv::resize(bgr, small, cv::Size(std::max(1, bgr.cols / 4), std::max(1, bgr.rows / 4)), 0, 0, cv::INTER_AREA);
   constexpr float kThreshold = 0.5f;  // estimate: the luminance above which light scatters visibly
-  for (int y = 0; y < bgr.rows; ++y) {
-    const std::uint8_t* p = bgr.ptr<std::uint8_t>(y);
-    float* l = linear.ptr<float>(y);
+  cv::Mat bright(small.size(), CV_32FC1);
+  for (int y = 0; y < small.rows; ++y) {
+    const std::uint8_t* p = small.ptr<std::uint8_t>(y);
     float* b = bright.ptr<float>(y);
-    for (int x = 0; x < bgr.cols; ++x, p += 3, l += 3) {
-      l[0] = t.decode[p[0]];
-      l[1] = t.decode[p[1]];
-      l[2] = t.decode[p[2]];
-      const float luminance = 0.0722f * l[0] + 0.7152f * l[1] + 0.2126f * l[2];  // Rec. 709 weights
-      b[x] = std::max(0.0f, luminance - kThreshold);
-    }
+    for (int x = 0; x < small.cols; ++x, p += 3)
+      b[x] = std::max(0.0f, 0.0722f * decode[p[0]] + 0.7152f * decode[p[1]] + 0.2126f * decode[p[2]] - kThreshold);  // Rec. 709
   }
   // The veil spreads over a tenth of the image width (estimate); the local blur takes contours.
-  const cv::Mat veil = low_pass(bright, 0.10);
-  const cv::Mat local = low_pass(linear, 0.01);
+  const double veil_sigma = std::max(0.8, 0.10 * small.cols);
+  cv::GaussianBlur(bright, bright, cv::Size(0, 0), veil_sigma, veil_sigma, cv::BORDER_REPLICATE);
+  const double local_sigma = std::max(0.8, 0.01 * small.cols);
+  cv::GaussianBlur(small, small, cv::Size(0, 0), local_sigma, local_sigma, cv::BORDER_REPLICATE);
+  cv::Mat veil, local;
+  cv::resize(bright, veil, bgr.size(), 0, 0, cv::INTER_LINEAR);
+  cv::resize(small, local, bgr.size(), 0, 0, cv::INTER_LINEAR);
   const float s = static_cast<float>(severity);
   const float keep_contrast = 1.0f - 0.5f * s;        // estimate: half the contrast lost at severity 1
   const float contour_loss = 0.5f * s;                // estimate
   const float veil_gain = 12.0f * s;                  // estimate
   const float pivot[3] = {0.25f, 0.42f, 0.45f};       // BGR, linear: a yellowish grey (cataract)
   const float tint[3] = {0.80f, 0.95f, 1.0f};         // BGR: scattered light yellowed by the lens
+  // out = pivot + keep (mix(sharp, local, loss) - pivot) + gain tint veil, per channel: one affine
+  // map of the two decoded values plus the veil term.
+  float offset[3], veil_weight[3];
+  for (int k = 0; k < 3; ++k) {
+    offset[k] = (1.0f - keep_contrast) * pivot[k];
+    veil_weight[k] = veil_gain * tint[k];
+  }
+  const float w_sharp = keep_contrast * (1.0f - contour_loss), w_local = keep_contrast * contour_loss;
   for (int y = 0; y < bgr.rows; ++y) {
     std::uint8_t* p = bgr.ptr<std::uint8_t>(y);
-    const float* l = linear.ptr<float>(y);
-    const float* m = local.ptr<float>(y);
+    const std::uint8_t* m = local.ptr<std::uint8_t>(y);
     const float* v = veil.ptr<float>(y);
-    for (int x = 0; x < bgr.cols; ++x, p += 3, l += 3, m += 3) {
-      for (int k = 0; k < 3; ++k) {
-        const float sharp = l[k] + contour_loss * (m[k] - l[k]);
-        p[k] = t.encode_clamped(pivot[k] + keep_contrast * (sharp - pivot[k]) + veil_gain * tint[k] * v[x]);
-      }
+    for (int x = 0; x < bgr.cols; ++x, p += 3, m += 3) {
+      const float c0 = offset[0] + w_sharp * decode[p[0]] + w_local * decode[m[0]] + veil_weight[0] * v[x];
+      const float c1 = offset[1] + w_sharp * decode[p[1]] + w_local * decode[m[1]] + veil_weight[1] * v[x];
+      const float c2 = offset[2] + w_sharp * decode[p[2]] + w_local * decode[m[2]] + veil_weight[2] * v[x];
+      p[0] = t.encode_clamped(c0);
+      p[1] = t.encode_clamped(c1);
+      p[2] = t.encode_clamped(c2);
     }
   }
 }
