@@ -32,8 +32,8 @@ sim::UserModel resolve_user_model(const nlohmann::json& entry, const std::string
 /// parse_user_model(user_model_to_json(m)) == m.
 nlohmann::json user_model_to_json(const sim::UserModel& model);
 
-/// The presets compiled in, sorted: elderly, fully-capable, hemiparesis, rheumatoid-arthritis,
-/// spinal-cord-injury.
+/// The presets compiled in, sorted: the seed's five (elderly, fully-capable, hemiparesis,
+/// rheumatoid-arthritis, spinal-cord-injury) and the vision and hearing ones (docs/senses.md).
 std::vector<std::string> preset_names();
 /// The JSON text of a preset; throws std::out_of_range naming the valid presets.
 const std::string& preset_json(const std::string& name);
