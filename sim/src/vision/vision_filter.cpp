@@ -167,7 +167,10 @@ void apply_glare(cv::Mat& bgr, double severity) {
   const float s = static_cast<float>(severity);
   const float keep_contrast = 1.0f - 0.5f * s;        // estimate: half the contrast lost at severity 1
   const float contour_loss = 0.5f * s;                // estimate
-  const float veil_gain = 12.0f * s;                  // estimate
+  // The veil saturates (estimate): a small light adds about its own blur, a wide bright area at
+  // most 0.6 of full scale, so that large bright regions veil without washing out to white.
+  const float veil_gain = 0.6f * s;                   // estimate
+  constexpr float kVeilKnee = 0.05f;                  // estimate
   const float pivot[3] = {0.25f, 0.42f, 0.45f};       // BGR, linear: a yellowish grey (cataract)
   const float tint[3] = {0.80f, 0.95f, 1.0f};         // BGR: scattered light yellowed by the lens
   // out = pivot + keep (mix(sharp, local, loss) - pivot) + gain tint veil, per channel: one affine
@@ -183,9 +186,10 @@ void apply_glare(cv::Mat& bgr, double severity) {
     const std::uint8_t* m = local.ptr<std::uint8_t>(y);
     const float* v = veil.ptr<float>(y);
     for (int x = 0; x < bgr.cols; ++x, p += 3, m += 3) {
-      const float c0 = offset[0] + w_sharp * decode[p[0]] + w_local * decode[m[0]] + veil_weight[0] * v[x];
-      const float c1 = offset[1] + w_sharp * decode[p[1]] + w_local * decode[m[1]] + veil_weight[1] * v[x];
-      const float c2 = offset[2] + w_sharp * decode[p[2]] + w_local * decode[m[2]] + veil_weight[2] * v[x];
+      const float veil_here = v[x] / (v[x] + kVeilKnee);
+      const float c0 = offset[0] + w_sharp * decode[p[0]] + w_local * decode[m[0]] + veil_weight[0] * veil_here;
+      const float c1 = offset[1] + w_sharp * decode[p[1]] + w_local * decode[m[1]] + veil_weight[1] * veil_here;
+      const float c2 = offset[2] + w_sharp * decode[p[2]] + w_local * decode[m[2]] + veil_weight[2] * veil_here;
       p[0] = t.encode_clamped(c0);
       p[1] = t.encode_clamped(c1);
       p[2] = t.encode_clamped(c2);
