@@ -85,8 +85,9 @@ struct VisionCapabilities {
 /// macular_degeneration, glare.
 std::span<const std::string_view> vision_impairment_types();
 
-/// CONTRACT §5 `hearing.audiogram_db_hl`: threshold in dB HL per frequency (Hz) and ear. A frequency
-/// not listed is 0 dB HL (normal hearing).
+/// CONTRACT §5 `hearing.audiogram_db_hl`: threshold in dB HL per frequency (Hz) and ear. Between
+/// the frequencies listed the Hearing Model interpolates linearly in log2 of the frequency, flat
+/// beyond them; an ear with none listed hears normally (hearing_filter.hpp).
 struct HearingCapabilities {
   std::map<int, double> left_db_hl;
   std::map<int, double> right_db_hl;
