@@ -85,8 +85,9 @@ struct VisionCapabilities {
 /// macular_degeneration, glare.
 std::span<const std::string_view> vision_impairment_types();
 
-/// CONTRACT §5 `hearing.audiogram_db_hl`: threshold in dB HL per frequency (Hz) and ear. A frequency
-/// not listed is 0 dB HL (normal hearing).
+/// CONTRACT §5 `hearing.audiogram_db_hl`: threshold in dB HL per frequency (Hz) and ear. Between
+/// the frequencies listed the Hearing Model interpolates linearly in log2 of the frequency, flat
+/// beyond them; an ear with none listed hears normally (hearing_filter.hpp).
 struct HearingCapabilities {
   std::map<int, double> left_db_hl;
   std::map<int, double> right_db_hl;
@@ -140,6 +141,11 @@ class UserModelError : public std::invalid_argument {
 std::vector<UserModelError> user_model_errors(const UserModel& model);
 /// Throws the first of user_model_errors(), if any.
 void validate_user_model(const UserModel& model);
+
+/// The vision part of user_model_errors() (fields "/vision/impairments/0/severity"): known types,
+/// severity in [0, 1], each field impairment's own parameter (glaucoma `remaining_field_deg` in
+/// (0, 120], macular_degeneration `scotoma_deg` in (0, 60]) present, no other parameter.
+std::vector<UserModelError> vision_capability_errors(const VisionCapabilities& vision);
 
 /// `skeleton` with the joint overrides of `model` applied (no validation, no training).
 void apply_joint_overrides(Skeleton& skeleton, const UserModel& model);
