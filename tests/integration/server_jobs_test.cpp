@@ -115,7 +115,7 @@ TEST_P(EachExample, StreamsInOrderAndResultsEqualVeritasSim) {
 
 INSTANTIATE_TEST_SUITE_P(Examples, EachExample,
                          ::testing::Values("automotive-handle", "automotive-push", "workplace-drawer-above", "workplace-drawer-below",
-                                           "workplace-heavy-drawer"),
+                                           "workplace-heavy-drawer", "corridor-walk"),
                          [](const ::testing::TestParamInfo<std::string>& param_info) {
                            std::string n = param_info.param;
                            for (auto& ch : n)

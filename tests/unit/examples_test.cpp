@@ -307,3 +307,51 @@ TEST(Examples, AutomotivePushDoorSwingsToItsStatedAngleWhenPushedAndReleasedAtLe
   EXPECT_GE(angle, 75.0);  // the run ends as the door passes 75 deg on its way to the stop
   EXPECT_LE(angle, 80.0);
 }
+
+// Issue 11's two new examples succeed for the fully capable user without touching anything they
+// were not meant to: the walk down the corridor and the door's pull, the reach past the wheel.
+TEST(Examples, TheCorridorWalkAndTheWheelSucceedForTheFullyCapableUserWithoutAnUnintendedCollision) {
+  for (const char* n : {"corridor-walk", "automotive-handle-wheel"}) {
+    const json& s = summary(n);
+    EXPECT_EQ(success_rate(s, "fully-capable"), 1.0) << n;
+    EXPECT_EQ(user(s, "fully-capable").at("collisions").at("count").at("mean").get<double>(), 0.0) << n;
+    std::printf("%s: fully capable %.3f s\n", n, user(s, "fully-capable").at("duration_s").at("mean").get<double>());
+  }
+}
+
+// The hemiparesis preset walks at 80 steps/min with 0.50 / 0.42 m steps (docs/user_models.md), the
+// fully capable at 110 with 0.75 m: the same corridor takes it longer.
+TEST(Examples, TheHemiparesisUserWalksTheCorridorSlowerThanTheFullyCapableUser) {
+  const json& s = summary("corridor-walk");
+  auto walk_s = [&](const std::string& u) {
+    for (const json& t : user(s, u).at("tasks"))
+      if (t.at("path") == "go_through_the_door/walk") return t.at("duration_s").at("mean").get<double>();
+    return -1.0;
+  };
+  std::printf("walk: fully capable %.3f s, hemiparesis %.3f s\n", walk_s("fully-capable"), walk_s("hemiparesis"));
+  EXPECT_GT(walk_s("hemiparesis"), 1.5 * walk_s("fully-capable"));
+}
+
+// Measured with the estimated wheel (docs/examples.md): the straight reach does not touch it either,
+// so this geometry does not show the planner's detour; the example says so.
+TEST(Examples, WithoutThePlannerTheReachStillMissesTheWheelInThisGeometry) {
+  json job = example("automotive-handle-wheel");
+  job["params"]["planner"] = "none";
+  job["user_models"] = json::array({"preset:fully-capable"});
+  job["params"]["repetitions"] = 1;
+  const sim::StudySpec spec = api::validate_job(job, [](const std::string&) -> std::optional<std::string> { return std::nullopt; });
+  const sim::RunResult r = sim::run_study(spec).users.at(0).runs.at(0);
+  EXPECT_TRUE(r.succeeded);
+  for (const sim::UnintendedContact& c : r.collisions.contacts) EXPECT_EQ(c.object.rfind("wheel", 0), std::string::npos) << c.bone << " " << c.object;
+}
+
+// The seed repeated each test "in order to eliminate the inverse kinematics and motion planning
+// randomness": where the planner must detour (the rheumatoid-arthritis user's reach from its closer
+// seat), repetitions now differ.
+TEST(Examples, RepetitionsOfAReachThatDetoursDiffer) {
+  if (repetitions() < 2) GTEST_SKIP() << "one repetition: no spread";
+  const json& s = summary("automotive-push");
+  const double sd = user(s, "rheumatoid-arthritis").at("duration_s").at("sd").get<double>();
+  std::printf("automotive-push, rheumatoid arthritis: duration sd %.3f s\n", sd);
+  EXPECT_GT(sd, 0.0);
+}

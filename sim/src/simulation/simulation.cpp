@@ -786,19 +786,24 @@ struct Simulation::State : TaskEnvironment {
       case R::MoveEndEffectorsToPoiSet: {
         if (level == 0) return;  // data comparison: nothing moves
         const IkChain& chain = ik.chain(x.ik_chain);
-        const Configuration target = solve(chain, targets(chain, x.poi_set, scene->poi_set_positions(x.poi_set)), motion.commanded());
+        Configuration target = motion.commanded();
+        const bool in_reach = ik.solve(chain.name, target, IkGoal{targets(chain, x.poi_set, scene->poi_set_positions(x.poi_set)), std::nullopt}, rng).reached;
         meant_touches[x.ik_chain] = touches_of(chain, x.poi_set);
         no_path.erase(x.ik_chain);
         std::vector<Configuration> keys = {motion.commanded(), target};
         double duration_s = x.duration_s;
         if (planning) {
           PlannedReach plan = plan_reach(chain, x.poi_set, keys.front(), target);
-          if (!plan.reason.empty()) {  // nothing moves: the task's failure rule reports no_path
+          if (plan.reason.empty()) {
+            keys = std::move(plan.keys);
+            duration_s *= plan.time_scale;
+          } else if (in_reach) {  // nothing moves: the task's failure rule reports no_path
             no_path[x.ik_chain] = plan.reason;
             return;
           }
-          keys = std::move(plan.keys);
-          duration_s *= plan.time_scale;
+          // Out of reach and no free way to the closest posture: the arm stretches towards it
+          // straight, as far as it goes (cannot_reach says by how much it falls short; what it
+          // touches on the way shows in the collisions).
         }
         const Configuration goal = keys.back();
         const int id = motion.start(chain.joints, std::move(keys), duration_s, t, reach_goal(x.ik_chain, x.poi_set, goal));
