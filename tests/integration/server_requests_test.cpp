@@ -242,7 +242,8 @@ TEST_F(ServerRequests, CatalogueDocumentsAnswer) {
   const json presets = c.get("/api/v1/presets/user-models").json()["presets"];
   EXPECT_GE(presets.size(), 5u);
   EXPECT_EQ(c.get("/api/v1/presets/user-models/elderly").json()["name"], "elderly");
-  EXPECT_EQ(c.get("/api/v1/examples").json()["examples"].size(), 5u);  // the seed's four and the heavy drawer
+  // the seed's four, the heavy drawer, and issue 11's wheel and corridor
+  EXPECT_EQ(c.get("/api/v1/examples").json()["examples"].size(), 7u);
   const HttpReply ex = c.get("/api/v1/examples/automotive-push");
   ASSERT_EQ(ex.status, 200u);
   EXPECT_EQ(c.post("/api/v1/jobs", ex.body).status, 202u) << "an example is ready to POST";
