@@ -43,9 +43,9 @@ if(VERITAS_BUILD_TESTS)
 endif()
 # Motion planning (issue 11): RRT-Connect, RRT and PRM on the unit tests' arm-and-box problem; the
 # floor graph and A* (bench_gait.cpp); the grasp search for the unit tests' handle (bench_grasp.cpp).
-add_executable(bench_planning bench_planning.cpp bench_gait.cpp bench_grasp.cpp)
+add_executable(bench_planning bench_planning.cpp bench_gait.cpp bench_grasp.cpp bench_reach_scenes.cpp)
 target_include_directories(bench_planning PRIVATE ${PROJECT_SOURCE_DIR}/tests/unit)
-target_link_libraries(bench_planning PRIVATE veritas::sim benchmark::benchmark)
+target_link_libraries(bench_planning PRIVATE veritas::api veritas::sim benchmark::benchmark)
 if(VERITAS_BUILD_TESTS)
   # RRT's and PRM's fixed 20 seeds take about a minute: the short run takes RRT-Connect and the
   # kept-roadmap PRM query only (the unit tests plan with every planner), the gait cases and one grasp search.
