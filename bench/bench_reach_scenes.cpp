@@ -27,22 +27,6 @@ namespace api = veritas::api;
 
 namespace {
 
-/// The avatar as the Simulation places it (simulation.cpp, initial_configuration).
-Configuration placed(const Skeleton& s, const AvatarPlacement& a) {
-  Configuration c = a.initial_pose == AvatarPlacement::InitialPose::Seated ? Configuration::seated(s) : Configuration::standing(s);
-  if (a.initial_pose == AvatarPlacement::InitialPose::Custom)
-    for (const auto& [name, angles] : a.custom_pose) {
-      auto out = c.joint_angles(s.joints[static_cast<std::size_t>(s.find_joint(name))]);
-      std::copy(angles.begin(), angles.end(), out.begin());
-    }
-  clamp_to_range_of_motion(s, c);
-  const double z = c.root_position_m.z();
-  c.root_position_m = a.root_position_m;
-  if (a.standing_height) c.root_position_m.z() = z;
-  c.root_orientation = Quat(Eigen::AngleAxisd(a.heading_rad, Vec3::UnitZ()));
-  return c;
-}
-
 struct ReachProblem {
   StudySpec spec;
   std::unique_ptr<PlanningWorld> world;
@@ -60,7 +44,7 @@ std::unique_ptr<ReachProblem> reach_problem(const std::string& example) {
   job["user_models"] = nlohmann::json::array({"preset:fully-capable"});
   p->spec = api::validate_job(job, [](const std::string&) -> std::optional<std::string> { return std::nullopt; });
   const Skeleton& s = p->spec.users.at(0).skeleton;
-  p->start = placed(s, user_placement(p->spec, 0));
+  p->start = initial_configuration(s, user_placement(p->spec, 0));
   p->world = std::make_unique<PlanningWorld>(s, p->spec.scene, p->spec.params.collision, p->start);
   IkManager ik(s);
   p->chain = ik.chain("right_arm_index");

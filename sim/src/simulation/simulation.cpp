@@ -118,6 +118,8 @@ Eigen::Vector3d lawson_min_max(const std::vector<MinMaxTerm>& terms, int unknown
   return x;
 }
 
+}  // namespace
+
 Configuration initial_configuration(const Skeleton& s, const AvatarPlacement& a) {
   Configuration c = a.initial_pose == AvatarPlacement::InitialPose::Seated ? Configuration::seated(s) : Configuration::standing(s);
   if (a.initial_pose == AvatarPlacement::InitialPose::Custom) {
@@ -134,8 +136,6 @@ Configuration initial_configuration(const Skeleton& s, const AvatarPlacement& a)
   c.root_orientation = Quat(Eigen::AngleAxisd(a.heading_rad, Vec3::UnitZ()));
   return c;
 }
-
-}  // namespace
 
 MotionPlannerSettings SimulationParameters::default_run_planning() {
   MotionPlannerSettings s;

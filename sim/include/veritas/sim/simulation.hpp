@@ -81,6 +81,10 @@ struct RunSetup {
   SimulationParameters params;
 };
 
+/// The avatar's configuration at the start of a run: the placement's initial pose (custom joints over
+/// the standing posture), within the ranges of motion, at its root position and heading.
+Configuration initial_configuration(const Skeleton& skeleton, const AvatarPlacement& placement);
+
 /// A run that cannot start: an unknown name, a module that has not landed. `field` is a JSON
 /// pointer into the job ("/scenario/root/children/1/action/ik_chain").
 class SimulationError : public std::invalid_argument {
