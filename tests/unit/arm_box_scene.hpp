@@ -10,6 +10,7 @@
 #include "veritas/sim/ik_chain.hpp"
 #include "veritas/sim/motion_planner.hpp"
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 #include <span>
@@ -58,13 +59,42 @@ struct ArmModel {
     for (std::size_t d = 0; d < q.size(); ++d) c.dof_angles_rad[static_cast<std::size_t>(space.skeleton_dofs[d])] = q[d];
     return c;
   }
+  const Joint& joint(int j) const { return skel().joints[static_cast<std::size_t>(j)]; }
+  /// Only the chain's joints move: the frame above the shoulder and the fingertip in the hand's
+  /// frame stay fixed, so a check composes the chain's three joints (as bone_frame does) instead
+  /// of the whole skeleton's forward kinematics (what made these tests slow under the sanitizers).
+  Pose3 above_shoulder = bone_frame(skel(), base, joint(shoulder).parent_bone);
+  Vec3 fingertip_in_hand = bone_frame(skel(), base, joint(wrist).child_bone).inverse() *
+                           forward_kinematics(skel(), base).poi_position(skel(), fingertip);
+
   std::vector<Capsule> capsules(std::span<const double> q) const {
+    std::array<double, 8> angles{};
+    Pose3 frame = above_shoulder;
+    std::array<Vec3, 3> at{};  // shoulder, elbow, wrist
+    const std::array<int, 3> arm = {shoulder, elbow, wrist};
+    for (std::size_t i = 0; i < arm.size(); ++i) {
+      const Joint& j = joint(arm[i]);
+      for (std::size_t k = 0; k < j.dofs.size(); ++k) {
+        const int dof = j.first_dof + static_cast<int>(k);
+        angles[k] = base.dof_angles_rad[static_cast<std::size_t>(dof)];
+        for (std::size_t d = 0; d < q.size(); ++d)
+          if (space.skeleton_dofs[d] == dof) angles[k] = q[d];
+      }
+      frame.translation() = frame * j.offset_m;
+      frame.linear() = frame.linear() * joint_rotation(j, std::span<const double>(angles.data(), j.dofs.size()));
+      at[i] = frame.translation();
+    }
+    const Vec3 f = frame * fingertip_in_hand;
+    return {{at[0], at[1], skel().bones[static_cast<std::size_t>(upper)].shape.radius_m},
+            {at[1], at[2], skel().bones[static_cast<std::size_t>(lower)].shape.radius_m},
+            {at[2], f, 0.04}};
+  }
+  /// The same capsules from the whole skeleton's forward kinematics (the tests check the two agree).
+  std::vector<Capsule> capsules_from_full_fk(std::span<const double> q) const {
     const BodyPose pose = forward_kinematics(skel(), with(q));
-    const Vec3 s = pose.joint_position(skel(), shoulder), e = pose.joint_position(skel(), elbow),
-               w = pose.joint_position(skel(), wrist), f = pose.poi_position(skel(), fingertip);
-    return {{s, e, skel().bones[static_cast<std::size_t>(upper)].shape.radius_m},
-            {e, w, skel().bones[static_cast<std::size_t>(lower)].shape.radius_m},
-            {w, f, 0.04}};
+    return {{pose.joint_position(skel(), shoulder), pose.joint_position(skel(), elbow), skel().bones[static_cast<std::size_t>(upper)].shape.radius_m},
+            {pose.joint_position(skel(), elbow), pose.joint_position(skel(), wrist), skel().bones[static_cast<std::size_t>(lower)].shape.radius_m},
+            {pose.joint_position(skel(), wrist), pose.poi_position(skel(), fingertip), 0.04}};
   }
   bool free(std::span<const double> q) const {
     for (const Capsule& c : capsules(q)) {

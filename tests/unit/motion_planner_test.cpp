@@ -63,6 +63,25 @@ TEST(MotionPlanner, PlannersByName) {
   EXPECT_EQ(MotionPlannerSettings{}.kind, PlannerKind::RrtConnect);
 }
 
+// The test problem's f_free composes only the arm's joints: it must place the arm exactly where the
+// whole skeleton's forward kinematics does.
+TEST(MotionPlanner, TheTestArmIsWhereForwardKinematicsPutsIt) {
+  const ArmModel m = reach_scene();
+  EXPECT_EQ(m.joint(m.elbow).parent_bone, m.joint(m.shoulder).child_bone);
+  EXPECT_EQ(m.joint(m.wrist).parent_bone, m.joint(m.elbow).child_bone);
+  std::vector<double> q = zeros();
+  for (int n = 0; n < 50; ++n) {
+    for (std::size_t d = 0; d < q.size(); ++d)
+      q[d] = m.space.lower_rad[d] + (m.space.upper_rad[d] - m.space.lower_rad[d]) * std::fmod(0.618034 * (n * 7 + d + 1), 1.0);
+    const auto fast = m.capsules(q), full = m.capsules_from_full_fk(q);
+    ASSERT_EQ(fast.size(), full.size());
+    for (std::size_t i = 0; i < fast.size(); ++i) {
+      EXPECT_LT((fast[i].a - full[i].a).norm(), 1e-12);
+      EXPECT_LT((fast[i].b - full[i].b).norm(), 1e-12);
+    }
+  }
+}
+
 TEST(MotionPlanner, SpaceIsTheChainsDofsWithinTheRangesOfMotion) {
   const ArmModel m;
   ASSERT_EQ(m.space.dimension(), 7);

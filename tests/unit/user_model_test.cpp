@@ -18,6 +18,7 @@
 #include <cmath>
 #include <fstream>
 #include <iostream>
+#include <map>
 #include <set>
 #include <string>
 #include <vector>
@@ -76,9 +77,39 @@ double closest_right_index_approach(const sim::Skeleton& s, const Vec3& target) 
                                     &c.joint_angles(elbow)[0], &c.joint_angles(wrist)[0]};
   const int poi = s.find_poi("RightIndexFingertip");
   const int bone = s.pois[static_cast<std::size_t>(poi)].bone;
+  // Only the shoulder, elbow and wrist move: the frame above the shoulder and the fingertip in the
+  // hand's frame are fixed, so each evaluation composes three joints instead of the whole path
+  // from the root (the grid below evaluates ~10^5 postures; under AddressSanitizer that mattered).
+  const sim::Pose3 above_shoulder = sim::bone_frame(s, c, shoulder.parent_bone);
+  const Vec3 tip_in_hand = sim::bone_frame(s, c, wrist.child_bone).inverse() * (sim::bone_frame(s, c, bone) * s.pois[static_cast<std::size_t>(poi)].offset_m);
+  EXPECT_EQ(elbow.parent_bone, shoulder.child_bone);
+  EXPECT_EQ(wrist.parent_bone, elbow.child_bone);
+  const std::array<const sim::Joint*, 3> arm = {&shoulder, &elbow, &wrist};
+  // The answer depends only on these numbers: many presets (the senses') share the fully capable
+  // arm, so each distinct arm is searched once.
+  std::vector<double> key(target.data(), target.data() + 3);
+  const auto add = [&](const auto& m) { key.insert(key.end(), m.data(), m.data() + m.size()); };
+  add(above_shoulder.matrix());
+  add(tip_in_hand);
+  for (const sim::Joint* j : arm) {
+    add(j->offset_m);
+    add(c.joint_angles(*j));
+    for (const sim::Dof& d : j->dofs) key.insert(key.end(), {d.axis.x(), d.axis.y(), d.axis.z(), d.min_rad, d.max_rad});
+  }
+  static std::map<std::vector<double>, double> searched;
+  if (const auto it = searched.find(key); it != searched.end()) return it->second;
+  long evaluations = 0;
   const auto distance = [&](const std::array<double, 5>& x) {
     for (std::size_t i = 0; i < 5; ++i) *q[i] = std::clamp(x[i], dofs[i]->min_rad, dofs[i]->max_rad);
-    return (sim::bone_frame(s, c, bone) * s.pois[static_cast<std::size_t>(poi)].offset_m - target).norm();
+    sim::Pose3 frame = above_shoulder;
+    for (const sim::Joint* j : arm) {  // as bone_frame composes them (forward_kinematics.cpp)
+      frame.translation() = frame * j->offset_m;
+      frame.linear() = frame.linear() * sim::joint_rotation(*j, c.joint_angles(*j));
+    }
+    const Vec3 tip = frame * tip_in_hand;
+    if (++evaluations % 4096 == 1)  // now and then, against the whole path
+      EXPECT_LT((sim::bone_frame(s, c, bone) * s.pois[static_cast<std::size_t>(poi)].offset_m - tip).norm(), 1e-12);
+    return (tip - target).norm();
   };
   const std::array<int, 5> steps = {19, 19, 7, 13, 3};
   std::vector<std::pair<double, std::array<double, 5>>> cells;
@@ -114,6 +145,7 @@ double closest_right_index_approach(const sim::Skeleton& s, const Vec3& target) 
       }
     best = std::min(best, d);
   }
+  searched[key] = best;
   return best;
 }
 
