@@ -61,6 +61,13 @@ double warp_time(double t, const TimeWarp& warp) {
   return t;
 }
 
+double warp_peak_rate(const TimeWarp& warp) {
+  if (warp.kind == TimeWarp::Kind::Linear) return 1.0;
+  // The Gaussian's peak 1 / (sigma sqrt(2 pi)) over the share of it bell_progress keeps in [0, 1].
+  const double kept = normal_cdf(0.5 / warp.sigma) - normal_cdf(-0.5 / warp.sigma);
+  return 1.0 / (warp.sigma * std::sqrt(2.0 * kPi) * kept);
+}
+
 Quat slerp(const Quat& qa, const Quat& qb_in, double t) {
   Quat qb = qb_in;
   double dot = qa.dot(qb);

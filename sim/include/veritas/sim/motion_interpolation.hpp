@@ -23,6 +23,9 @@ struct TimeWarp {
 /// velocity). Bell: ds/dt is the Gaussian of Eq. 11 centred at t = 0.5, normalised so s(1) = 1.
 /// FadeIn / FadeOut: the left / right half of that bell stretched over [0, 1].
 double warp_time(double t, const TimeWarp& warp = {});
+/// The largest ds/dt of the warp over [0, 1] (its mean is 1): 1 for Linear; for the bell of sigma
+/// 1/6 about 2.40, at its middle (FadeIn at its end, FadeOut at its start, the same value).
+double warp_peak_rate(const TimeWarp& warp = {});
 
 /// Eq. 9-10: spherical linear interpolation along the shorter arc, constant angular velocity.
 Quat slerp(const Quat& qa, const Quat& qb, double t);
