@@ -116,6 +116,8 @@ sim::StudySpec make_study(const Job& job, const AssetResolver& assets) {
     user.name = model.name;
     user.cognition = model.cognition;
     user.gait = model.gait;
+    user.look = model.look;
+    user.vision = model.vision;
     if (u < job.user_avatars.size() && job.user_avatars[u]) user.avatar = placement_of(*job.user_avatars[u]);
     try {
       user.skeleton = sim::build_user_skeleton(model);

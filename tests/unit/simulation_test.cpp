@@ -193,17 +193,24 @@ TEST(Simulation, CognitionDelaysTheTaskByEq49) {
   EXPECT_NEAR(task_duration(r, "reach"), 0.5 + 1.5 * 1.0, 0.011);  // t_pre + f_in t_target
 }
 
-TEST(Simulation, LookIsRefusedUntilItsModuleLandsAndWalkingAtLevel2) {
+TEST(Simulation, ALookNeedsAPoiOfTheSceneAndWalkingIsRefusedAtLevel2) {
   HighLevelAction look;
   look.type = ActionType::Look;
   look.poi = "drawer/handle";
   ScenarioDescription s;
   s.root = sequence("root", {expand_action("reach", reach("handle"), 1.0), expand_action("look", look, 1.0)});
+  EXPECT_TRUE(simulation_errors(setup(1, s)).empty());
+  look.poi = "drawer/knob";
+  s.root.children[1] = expand_action("look", look, 1.0);
   const std::vector<SimulationError> errors = simulation_errors(setup(1, s));
   ASSERT_EQ(errors.size(), 1u);
-  EXPECT_EQ(errors[0].field(), "/scenario/root/children/1/action");
-  EXPECT_NE(std::string(errors[0].what()).find("LookAt module has not landed"), std::string::npos);
+  EXPECT_EQ(errors[0].field(), "/scenario/root/children/1/action/poi");
+  EXPECT_NE(std::string(errors[0].what()).find("has no PoI \"knob\" (it has: handle)"), std::string::npos) << errors[0].what();
   EXPECT_THROW(Simulation{setup(1, s)}, SimulationError);
+  look.poi = "cupboard/handle";
+  s.root.children[1] = expand_action("look", look, 1.0);
+  ASSERT_EQ(simulation_errors(setup(1, s)).size(), 1u);
+  EXPECT_NE(std::string(simulation_errors(setup(1, s))[0].what()).find("objects: floor, desk, drawer, shelf"), std::string::npos);
   HighLevelAction walk;
   walk.type = ActionType::Walk;
   walk.position_m = {1.0, 0.5};

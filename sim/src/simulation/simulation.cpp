@@ -234,6 +234,25 @@ std::vector<SimulationError> simulation_errors(const RunSetup& setup) {
       errors.emplace_back(field + "/configuration", "the DoF-chain \"" + chain + "\" has no configuration \"" + *configuration + "\" (it has: " +
                                                         list(c->configurations, [](const auto& kv) { return kv.first; }) + ")");
   };
+  // A look's target: a PoI of one of the scene's objects, "object/poi"; and eyes to look with.
+  auto check_look = [&](const std::string& field, const std::string& poi) {
+    const auto slash = poi.find('/');
+    const ObjectDescription* o = slash == std::string::npos ? nullptr : find_object(poi.substr(0, slash));
+    if (o == nullptr) {
+      errors.emplace_back(field + "/poi", "\"" + poi + "\" is not \"object/poi\" with an object of the scene (objects: " +
+                                              list(scene.objects, [](const ObjectDescription& d) { return d.name; }) + ")");
+      return;
+    }
+    const std::string name = poi.substr(slash + 1);
+    if (std::none_of(o->pois.begin(), o->pois.end(), [&](const PoiDescription& d) { return d.name == name; }))
+      errors.emplace_back(field + "/poi", "the object \"" + o->name + "\" has no PoI \"" + name + "\" (it has: " +
+                                              list(o->pois, [](const PoiDescription& d) { return d.name; }) + ")");
+    try {
+      (void)EyeGeometry::of(skel);
+    } catch (const std::invalid_argument& e) {
+      errors.emplace_back(field, e.what());
+    }
+  };
   std::function<void(const TaskDescription&, const std::string&)> walk = [&](const TaskDescription& t, const std::string& field) {
     for (std::size_t i = 0; i < t.children.size(); ++i) walk(t.children[i], field + "/children/" + std::to_string(i));
     for (std::size_t r = 0; r < t.rules.size(); ++r) {
@@ -266,9 +285,7 @@ std::vector<SimulationError> simulation_errors(const RunSetup& setup) {
               errors.emplace_back(xf + "/object", "\"" + x.object + "\" is not a moveable object of the scene");
             break;
           }
-          case R::LookAt:
-            errors.emplace_back(xf, "the LookAt module has not landed yet: a scenario that looks at a PoI cannot run (remove the look task)");
-            break;
+          case R::LookAt: check_look(xf, x.poi); break;
           case R::WalkTo:
             // The Gait module moves the root along the planned gait kinematically; a level-2 root
             // would need a balance controller to follow it, which is not built.
@@ -385,6 +402,13 @@ struct Simulation::State : TaskEnvironment {
   std::vector<int> walk_joints;
   int walks = 0;
   NewtonEulerSolver timing_solver;             // level 1: motions judged before they run
+  /// The LookAt module (§3.4.1): the eyes' angles in the head now (they have no joints), the last
+  /// look and its motion (the eyes follow its progress), why the last look cannot see its target.
+  std::array<EyeAngles, 2> eye_angles{};
+  std::optional<LookAtResult> last_look;
+  int look_motion = -1;
+  std::string look_failed;
+  int looks = 0;
   std::vector<ExternalLoad> level1_loads;      // this step's, reused
   // add_chain_loads' scratch (it runs every step of a level-1 push or pull).
   mutable std::vector<MinMaxTerm> minmax_terms;
@@ -701,6 +725,44 @@ struct Simulation::State : TaskEnvironment {
   }
 
   std::string walk_failure() override { return walk_failed; }
+  std::string look_failure() override { return look_failed; }
+
+  /// LookAt (§3.4.1): the head, neck and eyes onto the PoI within their ranges and velocities; at
+  /// levels 1 and 2 the Motion Manager turns the neck and head over the look's duration (the eyes
+  /// with its progress), at level 0 only whether the target can be brought into sight is judged.
+  void start_look(const TaskResult& x, double t) {
+    look_failed.clear();
+    LookAtParameters p;
+    p.capabilities = setup.look;
+    p.field = visual_field_of(setup.vision);
+    p.interpolation = setup.params.motion.interpolation;
+    p.warp = setup.params.motion.warp;
+    const Configuration start = level == 0 ? current : motion.commanded();
+    if (look_motion >= 0 && last_look && motion.running(look_motion)) eye_angles = eye_angles_at(*last_look, motion.progress(look_motion, t));
+    last_look = look_at(skeleton, start, eye_angles, scene->poi_position(x.poi), x.duration_s, p);
+    look_motion = -1;
+    ++looks;
+    if (!last_look->target_in_sight) {
+      char text[200];
+      std::snprintf(text, sizeof text, "'%s' stays %.3g rad (%.1f deg) off the line of sight with the head, neck and eyes turned as far as their ranges allow",
+                    x.poi.c_str(), last_look->residual_angle_rad, rad_to_deg(last_look->residual_angle_rad));
+      look_failed = text;
+      return;
+    }
+    if (level == 0) return;  // data comparison: it can be seen; nothing moves
+    look_motion = motion.start(last_look->joints, {start, last_look->final_configuration}, last_look->duration_s, t);
+    started(look_motion, {}, nullptr);
+  }
+  /// After the step's command: the eyes where the running look's progress has them.
+  void follow_look(double t_next) {
+    if (look_motion < 0 || !last_look) return;
+    if (motion.running(look_motion)) {
+      eye_angles = eye_angles_at(*last_look, motion.progress(look_motion, t_next));
+    } else {
+      eye_angles = eye_angles_at(*last_look, 1.0);
+      look_motion = -1;
+    }
+  }
 
   /// WalkTo (§3.3.2): a path over the floor graph from where the avatar stands to the goal, steps
   /// along it (Eq. 45-48) with the user's gait; level 1 then follows it step by step, level 0 only
@@ -826,6 +888,7 @@ struct Simulation::State : TaskEnvironment {
         return;
       }
       case R::WalkTo: start_walk(x, t); return;
+      case R::LookAt: start_look(x, t); return;
       case R::FollowPoiSetPath:
         meant_touches[x.ik_chain] = touches_of(ik.chain(x.ik_chain), x.poi_set);
         follow_path(x, t);
@@ -1318,11 +1381,13 @@ struct Simulation::State : TaskEnvironment {
       }
       body->read_configuration(current);
       forward_kinematics(skeleton, current, pose_now);
+      follow_look(t_next);
       for (std::size_t j = 0; j < torques.size(); ++j) torques[j] = body->measured_torque_joint_frame_nm(static_cast<int>(j));
       watch_saturation();
     } else {
       current = motion.command(t_next);
       if (level == 1 && walk) follow_walk(t_next);
+      follow_look(t_next);
       if (level == 1) {
         // The objects follow first: moving them is what loads the hand in this step.
         for (const Follow& f : follows) scene->set_dof_values(f.chain, follow_values(f, motion.progress(f.motion, t_next)));
@@ -1386,6 +1451,7 @@ struct Simulation::State : TaskEnvironment {
       r.notes.push_back(setup.params.planner ? "collision avoidance is off (params.collision.avoidance.enabled): reaches go straight between IK key postures"
                                              : "params.planner is none: reaches go straight between IK key postures");
     if (planning) r.notes.push_back("reaches are planned collision-free (" + std::string(planner_name(*setup.params.planner)) + "); poses and object-following paths go straight between key postures");
+    if (looks > 0 && level == 0) r.notes.push_back("level 0: looks judge whether the head, neck and eyes can bring the target into sight; nothing turns");
     if (walks > 0 && level == 1) r.notes.push_back("walks follow the planned gait kinematically: root and leg angles from the Gait module, no balance");
     return r;
   }
@@ -1414,6 +1480,12 @@ int Simulation::level() const { return state_->level; }
 const Configuration& Simulation::configuration() const { return state_->current; }
 const TaskManager& Simulation::tasks() const { return state_->tasks; }
 std::span<const Vec3> Simulation::joint_torques_nm() const { return state_->torques; }
+const std::optional<LookAtResult>& Simulation::last_look() const { return state_->last_look; }
+std::array<LineOfSight, 2> Simulation::lines_of_sight() const {
+  const State& s = *state_;
+  const EyeGeometry eyes = EyeGeometry::of(s.skeleton);
+  return {line_of_sight(s.skeleton, eyes, s.current, Eye::Left, s.eye_angles[0]), line_of_sight(s.skeleton, eyes, s.current, Eye::Right, s.eye_angles[1])};
+}
 
 std::vector<std::pair<std::string, Pose3>> Simulation::object_poses() const {
   std::vector<std::pair<std::string, Pose3>> out;

@@ -23,6 +23,8 @@ RunSetup run_setup(const StudySpec& spec, int user_index, int repetition) {
   r.avatar = user_placement(spec, user_index);
   r.cognition = user.cognition;
   r.gait = user.gait;
+  r.look = user.look;
+  r.vision = user.vision;
   r.params = spec.params;
   r.params.seed = run_seed(spec.params.seed, user_index, repetition);
   return r;

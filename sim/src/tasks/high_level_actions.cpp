@@ -132,8 +132,9 @@ TaskDescription expand_action(const std::string& task_name, const HighLevelActio
       look.duration_s = time_s;
       t.rules.push_back(rule("look", {once()}, {look}));
       t.rules.push_back(rule("looked", {condition(C::TimeSinceTaskStarted_GreaterThan, time_s), condition(C::HumanoidIsFree)}, {task_state(TaskState::Succeeded)}));
-      // The LookAt module turns the head and eyes within their ranges; a PoI behind the avatar is
-      // out of sight: the motion stays busy until the run's time limit, which fails the run.
+      // The LookAt module turns the head and eyes within their ranges; a PoI it cannot bring into
+      // sight (behind the avatar) fails the look at once with cannot_see (TaskManager). This rule
+      // is the seed's failure rule of every task, for a motion that never ends.
       t.rules.push_back(rule("not_looked", {condition(C::TimeSinceTaskStarted_GreaterThan, 10.0 * time_s + 10.0)}, {task_state(TaskState::Failed)}));
       break;
     }

@@ -380,6 +380,15 @@ void TaskManager::apply(int node, int rule, const TaskResult& x, double time_s, 
         for (int n = node; n >= 0; n = nodes_[static_cast<std::size_t>(n)].parent) finish(n, TaskState::Failed, time_s, n == node ? why : std::string());
       }
       return;
+    case R::LookAt:
+      env.perform(x);
+      // The LookAt module cannot turn the gaze onto the target within the ranges of motion (behind
+      // the avatar): the look fails at once, as a walk with no way does, rather than waiting.
+      if (const std::string why = env.look_failure(); !why.empty()) {
+        failures_.push_back({path, "cannot_see", std::nullopt, x.message.empty() ? why : x.message + ": " + why, time_s, ""});
+        for (int n = node; n >= 0; n = nodes_[static_cast<std::size_t>(n)].parent) finish(n, TaskState::Failed, time_s, n == node ? why : std::string());
+      }
+      return;
     default:
       env.perform(x);
       return;

@@ -18,10 +18,17 @@
 // than the straight joint motion's. A reach with no free path does not move and fails with
 // `no_path`. Poses and object-following paths (FollowPoiSetPath: the object's guide sets the
 // path) still go straight between their key postures. Every run records its unintended collisions.
+//
+// Looks (LookAt, §3.4.1, look_at.hpp) turn the neck and head joints through the Motion Manager at
+// levels 1 and 2, and the eyes (no joints: the Simulation keeps their angles) with its progress, no
+// faster than the user's `look` velocities; at level 0 only whether the target can be brought into
+// sight is judged. A target the gaze cannot reach within the ranges of motion fails the look at
+// once with `cannot_see` and the angle left over.
 #include "veritas/sim/cognition.hpp"
 #include "veritas/sim/collision_parameters.hpp"
 #include "veritas/sim/configuration.hpp"
 #include "veritas/sim/human_factors.hpp"
+#include "veritas/sim/look_at.hpp"
 #include "veritas/sim/motion_manager.hpp"
 #include "veritas/sim/motion_planner.hpp"
 #include "veritas/sim/unintended_collisions.hpp"
@@ -32,6 +39,7 @@
 #include "veritas/sim/skeleton.hpp"
 #include "veritas/sim/task_manager.hpp"
 
+#include <array>
 #include <cstdint>
 #include <map>
 #include <memory>
@@ -78,6 +86,8 @@ struct RunSetup {
   AvatarPlacement avatar;
   CognitionParameters cognition;
   GaitCapabilities gait;  ///< the user model's (the walk action's steps and cadence)
+  LookCapabilities look;  ///< the user model's (the LookAt module's head and eye velocities)
+  VisionCapabilities vision;  ///< the user model's (the LookAt module's field of view)
   SimulationParameters params;
 };
 
@@ -151,6 +161,12 @@ class Simulation {
   /// The last step's joint torques, one per skeleton joint in joint frames (level 2 measured from
   /// the joints' feedback, level 1 estimated by Newton-Euler, level 0 zero): for recorded series.
   std::span<const Vec3> joint_torques_nm() const;
+  /// The last LookAt of the run (seed §3.4.1): where it turns the head and eyes, whether the
+  /// target comes into sight, the angle left over, its duration; none before the first look.
+  const std::optional<LookAtResult>& last_look() const;
+  /// Both eyes' lines of sight now (Figure 38), by Eye: the head where it is, the eyes where the
+  /// looks have turned them (straight ahead before the first).
+  std::array<LineOfSight, 2> lines_of_sight() const;
 
   struct State;
 

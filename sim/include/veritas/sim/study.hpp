@@ -24,6 +24,8 @@ struct StudyUser {
   Skeleton skeleton;
   CognitionParameters cognition;
   GaitCapabilities gait;
+  LookCapabilities look;
+  VisionCapabilities vision;
   /// The user's own placement (its avatar overrides already merged over the job's, whole); none:
   /// the job's, StudySpec::avatar.
   std::optional<AvatarPlacement> avatar;

@@ -41,6 +41,10 @@ class TaskEnvironment {
   /// Why the last WalkTo found no path over the floor ("no_path: ..."), read right after perform();
   /// empty when it walks.
   virtual std::string walk_failure() { return {}; }
+  /// Why the last LookAt cannot bring its target onto the lines of sight (the angle left over
+  /// after the head, neck and eyes turned as far as their ranges allow), read right after
+  /// perform(); empty when the target comes into sight.
+  virtual std::string look_failure() { return {}; }
 
   // ---- actions ----
   /// Carries out a result that acts on the avatar or the scene: MoveEndEffectorsToPoiSet,
