@@ -268,3 +268,49 @@ TEST(LookAt, TheMotionProfilesPeakRateBoundsItsProgressRate) {
   }
   EXPECT_NEAR(warp_peak_rate(TimeWarp{TimeWarp::Kind::Bell}), 2.400, 0.001);
 }
+
+TEST(LookAt, AStiffNeckLeavesAWideTargetOutOfSightWithinTheUsersRanges) {
+  UserModel stiff;
+  stiff.joints["Neck_joint"].rom_rad = {std::nullopt, std::nullopt, JointOverride::Range{deg_to_rad(-5.0), deg_to_rad(5.0)}};
+  stiff.joints["Head_joint"].rom_rad = {std::nullopt, std::nullopt, JointOverride::Range{deg_to_rad(-10.0), deg_to_rad(10.0)}};
+  const Skeleton user = build_user_skeleton(stiff);
+  const Vec3 target = seen_at(70.0, 0.0);
+  EXPECT_TRUE(look(target).target_in_sight);  // neck 15 + head 45 + eyes: 70 degrees are within reach
+  const LookAtResult r = look_at(user, initial_configuration(user, standing()), {}, target, 0.5, {});
+  EXPECT_FALSE(r.target_in_sight);
+  EXPECT_TRUE(within_range_of_motion(user, r.final_configuration));
+  const Joint& head = user.joints[static_cast<std::size_t>(user.find_joint("Head_joint"))];
+  EXPECT_NEAR(r.final_configuration.joint_angles(head)[2], deg_to_rad(10.0), 1e-9);  // at its stop
+  // 70 - (5 + 10 + 45): about 10 degrees left over.
+  EXPECT_NEAR(rad_to_deg(r.residual_angle_rad), 10.0, 2.0);
+}
+
+TEST(LookAt, ASecondLookStartsWhereTheFirstLeftTheHeadAndEyes) {
+  RunSetup setup = look_run(1, seen_at(35.0, 0.0), 0.3);
+  ObjectDescription other = setup.scene.objects[1];
+  other.name = "other";
+  other.pose.position_m = seen_at(-35.0, 10.0);
+  setup.scene.objects.push_back(other);
+  HighLevelAction first, second;
+  first.type = second.type = ActionType::Look;
+  first.poi = "sign/centre";
+  second.poi = "other/centre";
+  setup.scenario.root = TaskDescription{};
+  setup.scenario.root.name = "root";
+  setup.scenario.root.children = {expand_action("left", first, 0.3), expand_action("right", second, 0.3)};
+  Simulation sim(setup);
+  std::optional<LookAtResult> first_look;
+  while (!sim.finished()) {
+    sim.step();
+    if (!first_look && sim.last_look()) first_look = sim.last_look();
+  }
+  ASSERT_TRUE(sim.result().succeeded) << sim.result().end_reason;
+  ASSERT_TRUE(first_look.has_value());
+  const LookAtResult& last = *sim.last_look();
+  EXPECT_EQ(last.target_m, other.pose.position_m);
+  for (std::size_t e = 0; e < 2; ++e) {
+    EXPECT_DOUBLE_EQ(last.start_eyes[e].yaw_rad, first_look->final_eyes[e].yaw_rad);
+    EXPECT_LT(last.final_eyes[e].yaw_rad, 0.0);  // now to the right
+  }
+  for (const LineOfSight& s : sim.lines_of_sight()) EXPECT_LT(angle_off_line_of_sight_rad(s, other.pose.position_m), deg_to_rad(0.1));
+}
