@@ -38,7 +38,12 @@ gtest_discover_tests(test_unit DISCOVERY_TIMEOUT 60)
 add_executable(test_examples examples_test.cpp strength_test.cpp)
 target_link_libraries(test_examples PRIVATE veritas::api GTest::gtest_main veritas_warnings)
 veritas_precompile_common(test_examples <nlohmann/json.hpp> <gtest/gtest.h>)
-gtest_discover_tests(test_examples DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
+# The Examples tests share their runs within a process, so they run as one ctest test (one process:
+# each example is simulated once, not once per test; under the sanitizers 84 s instead of 316 s of
+# CPU). The Strength tests run their own jobs, each in its own process.
+add_test(NAME Examples COMMAND test_examples --gtest_filter=Examples.*)
+set_tests_properties(Examples PROPERTIES TIMEOUT 900)
+gtest_discover_tests(test_examples TEST_FILTER "Strength.*" DISCOVERY_TIMEOUT 120 PROPERTIES TIMEOUT 900)
 
 # The SQLite store: every Store method's semantics, migrations, batching and isolation. The test
 # reaches the internal header storage/src/sqlite_store.hpp for the writer's counters and hooks,

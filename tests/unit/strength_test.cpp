@@ -295,24 +295,31 @@ TEST(Strength, TheHeavyDrawerPullFailsWhereStaticsPredicts) {
       const sim::Joint& joint = skeleton.joints[static_cast<std::size_t>(j)];
       return sim::motor_axes(joint, p.configuration.joint_angles(joint), axes);
     };
-    // The push across that adds the least largest share of a fully capable limit.
+    // The push across that adds the least largest share of a fully capable limit, over +-150 N at
+    // 1 N: the share is a maximum of |linear| terms, convex in the push, so a 5 N grid and then the
+    // 1 N grid around its best find the least point of the whole 1 N grid (checked at all 42 points
+    // of the path: the same push, the same share; 20x fewer evaluations).
     double least = std::numeric_limits<double>::infinity();
     Vec3 chosen = Vec3::Zero();
-    for (double fy = -150.0; fy <= 150.0; fy += 1.0)
-      for (double fz = -150.0; fz <= 150.0; fz += 1.0) {
-        const Vec3 on_hand(resistance_n, -fy, -fz);  // the drawer pulls the hand back along +x
-        double share = 0.0;
-        for (int j : carrying) {
-          const sim::JointTorque& t = skeleton.joints[static_cast<std::size_t>(j)].torque;
-          std::array<Vec3, 3> axes;
-          const Vec3 tau = added(j, on_hand);
-          for (int a = 0, n = axes_of(j, axes); a < n; ++a) share = std::max(share, std::abs(tau.dot(axes[static_cast<std::size_t>(a)])) / (t.min_nm + t.base_nm));
-        }
-        if (share < least) {
-          least = share;
-          chosen = on_hand;
-        }
+    const auto try_push = [&](double fy, double fz) {
+      const Vec3 on_hand(resistance_n, -fy, -fz);  // the drawer pulls the hand back along +x
+      double share = 0.0;
+      for (int j : carrying) {
+        const sim::JointTorque& t = skeleton.joints[static_cast<std::size_t>(j)].torque;
+        std::array<Vec3, 3> axes;
+        const Vec3 tau = added(j, on_hand);
+        for (int a = 0, n = axes_of(j, axes); a < n; ++a) share = std::max(share, std::abs(tau.dot(axes[static_cast<std::size_t>(a)])) / (t.min_nm + t.base_nm));
       }
+      if (share < least) {
+        least = share;
+        chosen = on_hand;
+      }
+    };
+    for (double fy = -150.0; fy <= 150.0; fy += 5.0)
+      for (double fz = -150.0; fz <= 150.0; fz += 5.0) try_push(fy, fz);
+    const double coarse_fy = -chosen.y(), coarse_fz = -chosen.z();
+    for (double fy = std::max(-150.0, coarse_fy - 5.0); fy <= std::min(150.0, coarse_fy + 5.0); fy += 1.0)
+      for (double fz = std::max(-150.0, coarse_fz - 5.0); fz <= std::min(150.0, coarse_fz + 5.0); fz += 1.0) try_push(fy, fz);
     // The weakest arm that holds the arm and that force here.
     double needed = 0.0;
     for (const char* name : kArm) {
