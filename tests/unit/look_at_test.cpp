@@ -1,6 +1,7 @@
 // The LookAt module (seed §3.4.1): head, neck and eyes onto a target within their ranges of motion
 // and velocities; the lines of sight and the fields of view; a look run by the Simulation at levels
 // 0, 1 and 2, and a target behind the avatar failing with cannot_see at once.
+#include "task_duration.hpp"
 #include "veritas/sim/forward_kinematics.hpp"
 #include "veritas/sim/high_level_actions.hpp"
 #include "veritas/sim/look_at.hpp"
@@ -12,6 +13,7 @@
 #include <cstdio>
 
 using namespace veritas::sim;
+using veritas::sim::test::task_duration_s;
 
 namespace {
 
@@ -78,12 +80,6 @@ RunSetup look_run(int level, const Vec3& target_m, double target_time_s) {
   r.params.level = level;
   r.params.max_sim_time_s = 30.0;
   return r;
-}
-
-double task_duration(const RunResult& r) {
-  for (const TaskStatus& t : r.tasks)
-    if (t.path == "look" && t.start_s && t.end_s) return *t.end_s - *t.start_s;
-  return -1.0;
 }
 
 double dof(const Configuration& c, const char* joint, int d) {
@@ -192,7 +188,7 @@ TEST(LookAt, Level1LookNeverExceedsItsVelocitiesOrRangesOfMotion) {
   ASSERT_TRUE(r.succeeded) << r.end_reason;
   ASSERT_TRUE(sim.last_look().has_value());
   std::printf("look 55 deg left, 25 down at 60/100 deg/s: minimum %.3f s, task %.3f s over %ld steps; fastest head DoF %.2f deg/s, eye %.2f deg/s\n",
-              sim.last_look()->min_duration_s, task_duration(r), r.steps, rad_to_deg(fastest_head), rad_to_deg(fastest_eye));
+              sim.last_look()->min_duration_s, task_duration_s(r, "look"), r.steps, rad_to_deg(fastest_head), rad_to_deg(fastest_eye));
   EXPECT_GT(sim.last_look()->min_duration_s, 0.5);  // the velocities, not the 0.1 s target, set the time
   EXPECT_LE(fastest_head, slow.max_head_velocity_rad_s * 1.001);
   EXPECT_GT(fastest_head, slow.max_head_velocity_rad_s * 0.8);  // and the look uses what it may
@@ -215,10 +211,10 @@ TEST(LookAt, ASlowerMaximumHeadVelocityMakesTheLookTakeLonger) {
   const RunResult a = run_simulation(fast_run), b = run_simulation(slow_run);
   ASSERT_TRUE(a.succeeded);
   ASSERT_TRUE(b.succeeded);
-  EXPECT_GT(task_duration(b), task_duration(a) + 0.2);
-  EXPECT_GE(task_duration(b), slower.min_duration_s);
+  EXPECT_GT(task_duration_s(b, "look"), task_duration_s(a, "look") + 0.2);
+  EXPECT_GE(task_duration_s(b, "look"), slower.min_duration_s);
   std::printf("look 40 deg left: minimum %.3f s at 250 deg/s, %.3f s at 50 deg/s; tasks %.3f s and %.3f s\n", quick.min_duration_s,
-              slower.min_duration_s, task_duration(a), task_duration(b));
+              slower.min_duration_s, task_duration_s(a, "look"), task_duration_s(b, "look"));
 }
 
 TEST(LookAt, GlaucomaLeavesATargetFortyDegreesOffTheLineOfSightOutsideTheField) {

@@ -2,6 +2,7 @@
 // straight joint motion to a target in front of the standing avatar. Planned, the reach goes around
 // it and touches nothing it was not meant to; straight (planner none), it passes through the box and
 // the run's collisions say so; a target walled in fails with no_path before anything moves.
+#include "task_duration.hpp"
 #include "veritas/sim/forward_kinematics.hpp"
 #include "veritas/sim/high_level_actions.hpp"
 #include "veritas/sim/ik_manager.hpp"
@@ -13,6 +14,7 @@
 #include <cstdio>
 
 using namespace veritas::sim;
+using veritas::sim::test::task_duration_s;
 
 namespace {
 
@@ -85,14 +87,8 @@ RunSetup setup(std::optional<PlannerKind> planner, bool walled_in = false, std::
   return r;
 }
 
-double reach_time(const RunResult& r) {
-  for (const TaskStatus& t : r.tasks)
-    if (t.path == "reach" && t.start_s && t.end_s) return *t.end_s - *t.start_s;
-  return -1.0;
-}
-
 void print(const char* what, const RunResult& r) {
-  std::printf("%s: succeeded %d, reach %.3f s, planned %d, collisions %d over %.3f s, deepest %.4f m", what, r.succeeded, reach_time(r),
+  std::printf("%s: succeeded %d, reach %.3f s, planned %d, collisions %d over %.3f s, deepest %.4f m", what, r.succeeded, task_duration_s(r, "reach"),
               r.planned_motions, r.collisions.count, r.collisions.time_s, r.collisions.max_depth_m);
   for (const UnintendedContact& c : r.collisions.contacts) std::printf(" [%s-%s %.3f s]", c.bone.c_str(), c.object.c_str(), c.time_s);
   std::printf("\n");
@@ -126,7 +122,7 @@ TEST(ReachPlanning, RrtConnectAndPrmTakeTheHandAroundTheBlockWithoutAnUnintended
     EXPECT_EQ(r.collisions.count, 0) << planner_name(kind);
     EXPECT_EQ(r.collisions.time_s, 0.0) << planner_name(kind);
     // A planned path is never given less than the target time (a longer hand path gets more).
-    EXPECT_GE(reach_time(r), 1.0) << planner_name(kind);
+    EXPECT_GE(task_duration_s(r, "reach"), 1.0) << planner_name(kind);
   }
 }
 
@@ -134,7 +130,7 @@ TEST(ReachPlanning, TheSameSeedPlansTheSameReachAndAnotherSeedAnotherOne) {
   const RunResult a = run_simulation(setup(PlannerKind::RrtConnect, false, 11));
   const RunResult b = run_simulation(setup(PlannerKind::RrtConnect, false, 11));
   const RunResult c = run_simulation(setup(PlannerKind::RrtConnect, false, 12));
-  EXPECT_EQ(reach_time(a), reach_time(b));
+  EXPECT_EQ(task_duration_s(a, "reach"), task_duration_s(b, "reach"));
   EXPECT_EQ(a.joints.at(0).angular_impulse_nms, b.joints.at(0).angular_impulse_nms);
   const int shoulder = skeleton().find_joint("RightShoulder_joint");
   EXPECT_NE(a.joints.at(static_cast<std::size_t>(shoulder)).angular_impulse_nms, c.joints.at(static_cast<std::size_t>(shoulder)).angular_impulse_nms);

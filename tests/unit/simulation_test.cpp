@@ -1,6 +1,7 @@
 // The Simulation module (seed §2.2, §2.4, §1.5) end to end on a small workplace: a standing
 // avatar reaches for a drawer handle, grasps it and pulls the drawer open, at levels 0, 1 and 2;
 // a handle out of reach fails with the distance left; cognition delays the tasks by Eq. 49.
+#include "task_duration.hpp"
 #include "veritas/sim/dependency_tree.hpp"
 #include "veritas/sim/forward_kinematics.hpp"
 #include "veritas/sim/high_level_actions.hpp"
@@ -13,6 +14,7 @@
 #include <set>
 
 using namespace veritas::sim;
+using veritas::sim::test::task_duration_s;
 
 namespace {
 
@@ -107,12 +109,6 @@ RunSetup setup(int level, ScenarioDescription scenario) {
   return r;
 }
 
-double task_duration(const RunResult& r, const std::string& path) {
-  for (const TaskStatus& t : r.tasks)
-    if (t.path == path && t.start_s && t.end_s) return *t.end_s - *t.start_s;
-  return -1.0;
-}
-
 }  // namespace
 
 TEST(Simulation, AtLevel1TheAvatarReachesGraspsAndPullsTheDrawerOpen) {
@@ -121,9 +117,9 @@ TEST(Simulation, AtLevel1TheAvatarReachesGraspsAndPullsTheDrawerOpen) {
   EXPECT_TRUE(r.succeeded) << r.end_reason;
   EXPECT_EQ(r.end_reason, "completed");
   EXPECT_TRUE(r.torques_estimated);
-  std::printf("level 1: reach %.3f s, grasp %.3f s, pull %.3f s; run %.3f s\n", task_duration(r, "open-drawer/reach"),
-              task_duration(r, "open-drawer/grasp"), task_duration(r, "open-drawer/pull"), r.duration_s);
-  EXPECT_NEAR(task_duration(r, "open-drawer/reach"), 1.0, 0.011);  // the target time, no delay
+  std::printf("level 1: reach %.3f s, grasp %.3f s, pull %.3f s; run %.3f s\n", task_duration_s(r, "open-drawer/reach"),
+              task_duration_s(r, "open-drawer/grasp"), task_duration_s(r, "open-drawer/pull"), r.duration_s);
+  EXPECT_NEAR(task_duration_s(r, "open-drawer/reach"), 1.0, 0.011);  // the target time, no delay
   // Metrics per task and per joint; the shoulder worked against gravity.
   ASSERT_TRUE(r.per_task.count("open-drawer/pull"));
   const int shoulder = skeleton().find_joint("RightShoulder_joint");
@@ -136,8 +132,8 @@ TEST(Simulation, AtLevel2TheAvatarPullsTheDrawerAgainstItsResistance) {
   for (const TaskFailure& f : r.failures) ADD_FAILURE() << f.task << ": " << f.reason << " " << f.distance_m.value_or(-1) << " " << f.message;
   EXPECT_TRUE(r.succeeded) << r.end_reason;
   EXPECT_FALSE(r.torques_estimated);
-  std::printf("level 2: reach %.3f s, grasp %.3f s, pull %.3f s; run %.3f s\n", task_duration(r, "open-drawer/reach"),
-              task_duration(r, "open-drawer/grasp"), task_duration(r, "open-drawer/pull"), r.duration_s);
+  std::printf("level 2: reach %.3f s, grasp %.3f s, pull %.3f s; run %.3f s\n", task_duration_s(r, "open-drawer/reach"),
+              task_duration_s(r, "open-drawer/grasp"), task_duration_s(r, "open-drawer/pull"), r.duration_s);
   const int shoulder = skeleton().find_joint("RightShoulder_joint");
   EXPECT_GT(r.joints[static_cast<std::size_t>(shoulder)].mean_torque_nm, 1.0);
 }
@@ -190,7 +186,7 @@ TEST(Simulation, CognitionDelaysTheTaskByEq49) {
   slow.cognition.in_action_factor = 1.5;
   const RunResult r = run_simulation(slow);
   EXPECT_TRUE(r.succeeded);
-  EXPECT_NEAR(task_duration(r, "reach"), 0.5 + 1.5 * 1.0, 0.011);  // t_pre + f_in t_target
+  EXPECT_NEAR(task_duration_s(r, "reach"), 0.5 + 1.5 * 1.0, 0.011);  // t_pre + f_in t_target
 }
 
 TEST(Simulation, ALookNeedsAPoiOfTheSceneAndWalkingIsRefusedAtLevel2) {

@@ -1,6 +1,7 @@
 // The walk action in a run (seed §3.3.2; Gait module): at level 1 the avatar walks the L-shaped
 // corridor of the gait tests to its goal along the planned gait, touching no wall; a user with
 // shorter steps takes longer over the same way; a goal walled in fails with no_path before a step.
+#include "task_duration.hpp"
 #include "gait_scenes.hpp"
 
 #include "veritas/sim/high_level_actions.hpp"
@@ -11,6 +12,7 @@
 #include <cstdio>
 
 using namespace veritas::sim;
+using veritas::sim::test::task_duration_s;
 
 namespace {
 
@@ -41,12 +43,6 @@ RunSetup corridor_walk(const GaitCapabilities& gait, int level = 1, bool walled_
   return r;
 }
 
-double walk_time(const RunResult& r) {
-  for (const TaskStatus& t : r.tasks)
-    if (t.path == "walk" && t.start_s && t.end_s) return *t.end_s - *t.start_s;
-  return -1.0;
-}
-
 }  // namespace
 
 TEST(WalkRun, AtLevel1TheAvatarWalksTheLCorridorToItsGoalWithoutTouchingAWall) {
@@ -54,13 +50,13 @@ TEST(WalkRun, AtLevel1TheAvatarWalksTheLCorridorToItsGoalWithoutTouchingAWall) {
   while (!sim.finished()) sim.step();
   const RunResult r = sim.result();
   const Vec3 end = sim.configuration().root_position_m;
-  std::printf("walked in %.3f s to (%.3f, %.3f); collisions %d\n", walk_time(r), end.x(), end.y(), r.collisions.count);
+  std::printf("walked in %.3f s to (%.3f, %.3f); collisions %d\n", task_duration_s(r, "walk"), end.x(), end.y(), r.collisions.count);
   EXPECT_TRUE(r.succeeded);
   EXPECT_LT((Vec3(end.x(), end.y(), 0) - Vec3(4.2, 4.4, 0)).norm(), 0.15) << "ends at the goal";
   EXPECT_EQ(r.collisions.count, 0);
   // About 7.2 m of corridor at 110 steps/min of 0.75 m: 6.5-7 s of walking, more than the 1 s target.
-  EXPECT_GT(walk_time(r), 5.0);
-  EXPECT_LT(walk_time(r), 12.0);
+  EXPECT_GT(task_duration_s(r, "walk"), 5.0);
+  EXPECT_LT(task_duration_s(r, "walk"), 12.0);
 }
 
 TEST(WalkRun, AUserWithShorterStepsTakesLongerOverTheSameWay) {
@@ -68,9 +64,9 @@ TEST(WalkRun, AUserWithShorterStepsTakesLongerOverTheSameWay) {
   shorter.step_length_left_m = shorter.step_length_right_m = 0.5;
   const RunResult a = run_simulation(corridor_walk(GaitCapabilities{}));
   const RunResult b = run_simulation(corridor_walk(shorter));
-  std::printf("0.75 m steps %.3f s, 0.5 m steps %.3f s\n", walk_time(a), walk_time(b));
+  std::printf("0.75 m steps %.3f s, 0.5 m steps %.3f s\n", task_duration_s(a, "walk"), task_duration_s(b, "walk"));
   ASSERT_TRUE(a.succeeded && b.succeeded);
-  EXPECT_GT(walk_time(b), 1.3 * walk_time(a));
+  EXPECT_GT(task_duration_s(b, "walk"), 1.3 * task_duration_s(a, "walk"));
 }
 
 TEST(WalkRun, AGoalWalledInFailsWithNoPathBeforeAStep) {
