@@ -156,6 +156,10 @@ json run_document(const sim::StudyResult& study, const sim::Skeleton& skeleton, 
   }
   json joints = json::object();
   for (std::size_t j = 0; j < r.joints.size(); ++j) joints[skeleton.joints[j].name] = metrics_to_json(r.joints[j]);
+  json grasps = json::array();
+  for (const sim::PlannedGrasp& g : r.grasps)
+    grasps.push_back({{"object", g.object}, {"poi", g.poi}, {"configuration", g.configuration}, {"finger_contacts", g.finger_contacts},
+                      {"palm_distance_m", g.palm_distance_m}, {"score", g.score}});
   return {{"user_model", ur.name},
           {"repetition", repetition},
           {"seed", ur.seeds.at(static_cast<std::size_t>(repetition))},
@@ -168,6 +172,7 @@ json run_document(const sim::StudyResult& study, const sim::Skeleton& skeleton, 
           {"torques_estimated", r.torques_estimated},
           {"collisions", collisions_to_json(r.collisions)},
           {"planned_motions", r.planned_motions},
+          {"grasps", grasps},
           {"reference_arm", side_name(r.reference_arm)},
           {"placement", placement_to_json(ur.placement, ur.placement_overridden, skeleton)},
           {"tasks", tasks},

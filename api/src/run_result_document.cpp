@@ -190,6 +190,10 @@ json run_result_to_json(const sim::RunResult& r) {
     events.push_back({{"task", e.task}, {"state", std::string(sim::task_state_name(e.state))}, {"time_s", real(e.time_s)}, {"message", e.message}});
   json per_task = json::object();
   for (const auto& [path, joints] : r.per_task) per_task[path] = joints_json(joints);
+  json grasps = json::array();
+  for (const sim::PlannedGrasp& g : r.grasps)
+    grasps.push_back({{"object", g.object}, {"poi", g.poi}, {"configuration", g.configuration}, {"finger_contacts", g.finger_contacts},
+                      {"palm_distance_m", real(g.palm_distance_m)}, {"score", real(g.score)}});
   return {{"succeeded", r.succeeded},
           {"end_reason", r.end_reason},
           {"level", r.level},
@@ -206,6 +210,7 @@ json run_result_to_json(const sim::RunResult& r) {
           {"torques_estimated", r.torques_estimated},
           {"collisions", collisions_json(r.collisions)},
           {"planned_motions", r.planned_motions},
+          {"grasps", std::move(grasps)},
           {"notes", r.notes}};
 }
 
@@ -280,6 +285,23 @@ sim::RunResult run_result_from_json(const json& d) {
   if (d.contains("collisions")) r.collisions = field(d, "collisions", p, collisions_of);
   if (d.contains("planned_motions"))
     r.planned_motions = static_cast<int>(field(d, "planned_motions", p, [](const json& x, const std::string& q) { return integer_of(x, q, 0, std::numeric_limits<int>::max()); }));
+  // Runs stored before grasps were planned have none.
+  if (d.contains("grasps"))
+    field(d, "grasps", p, [&](const json& a, const std::string& q) {
+      for (std::size_t i = 0; i < array_of(a, q).size(); ++i) {
+        const json& g = a[i];
+        const std::string gi = pointer_append(q, i);
+        sim::PlannedGrasp s;
+        s.object = field(g, "object", gi, string_of);
+        s.poi = field(g, "poi", gi, string_of);
+        s.configuration = field(g, "configuration", gi, string_of);
+        s.finger_contacts = static_cast<int>(field(g, "finger_contacts", gi, [](const json& x, const std::string& w) { return integer_of(x, w, 0, 1000); }));
+        s.palm_distance_m = field(g, "palm_distance_m", gi, real_of);
+        s.score = field(g, "score", gi, real_of);
+        r.grasps.push_back(std::move(s));
+      }
+      return 0;
+    });
   r.notes = field(d, "notes", p, strings_of);
   return r;
 }

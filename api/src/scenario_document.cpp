@@ -142,7 +142,8 @@ ResultSpec result_spec(R t) {
     case R::SetRuleState: return {kRule | kState};
     case R::MoveEndEffectorsToPoiSet: return {kIkChain | kPoiSet | kDuration};
     case R::ApplyPoseInstantly: return {kPose};
-    case R::ApplyPose: return {kPose | kDuration};
+    // A pose, or (no pose) a planned grasp: the hand (bone) closes on the object at the PoI set.
+    case R::ApplyPose: return {kPose | kDuration | kBone | kObject | kPoiSet, kPose | kBone | kObject | kPoiSet};
     case R::FollowPoiSetPath: return {kIkChain | kPoiSet | kDofChain | kConfiguration | kDuration};
     case R::AttachBoneToMoveable: return {kBone | kObject | kPoiSet, kPoiSet};  // held at the PoI set's centre, or the bone's centre of mass
     case R::DeAttachBoneFromMoveable: return {kBone | kObject};
@@ -190,37 +191,7 @@ struct Context {
   std::vector<std::string> broken_tasks;
   /// Tasks given as actions: their rules are not in the document, errors point at the action.
   std::vector<std::string> actions;
-  /// The scenario's poses, where a grasp of a hand adds its grip posture.
-  std::map<std::string, sim::PoseDescription>* poses = nullptr;
 };
-
-/// The grip a hand closes into when a grasp names no pose: a power grip around a bar handle, MCP
-/// 60 deg, PIP 70 deg, DIP 40 deg, the thumb abducted 45 deg and flexed 30 deg at both of its joints
-/// (estimate, within the flexion of cylinder grasps of 2-4 cm), the fingers side by side.
-sim::PoseDescription grip_posture(const std::string& side) {
-  sim::PoseDescription pose;
-  const double deg = sim::deg_to_rad(1.0);
-  for (const char* finger : {"Index", "Middle", "Ring", "Pinky"}) {
-    // The middle finger's MCP has flexion only; the others' flexion and abduction.
-    pose[side + finger + "A_joint"] = std::string(finger) == "Middle" ? std::vector<double>{60 * deg} : std::vector<double>{60 * deg, 0.0};
-    pose[side + finger + "B_joint"] = {70 * deg};
-    pose[side + finger + "C_joint"] = {40 * deg};
-  }
-  pose[side + "ThumbA_joint"] = {0.0, 45 * deg};
-  pose[side + "ThumbB_joint"] = {30 * deg};
-  pose[side + "ThumbC_joint"] = {30 * deg};
-  return pose;
-}
-
-/// A grasp by a hand with no pose of its own closes into "grasp:<hand>" (grip_posture), added to
-/// the scenario's poses unless the scenario has it.
-void add_grip_posture(sim::HighLevelAction& a, Context& ctx) {
-  if (a.type != sim::ActionType::Grasp || !a.pose.empty() || ctx.poses == nullptr) return;
-  if (a.bone != "LeftHand" && a.bone != "RightHand") return;
-  a.pose = "grasp:" + a.bone;
-  if (!ctx.poses->count(a.pose)) (*ctx.poses)[a.pose] = grip_posture(a.bone == "LeftHand" ? "Left" : "Right");
-}
-
 
 /// [x, y] or [x, y, z] in metres.
 bool read_position(const json& v, const std::string& p, ErrorCollector& errors, std::vector<double>& out) {
@@ -320,11 +291,11 @@ sim::TaskResult parse_result(const json& v, const std::string& p, Context& ctx) 
   if (has(kIkChain)) r.string("ik_chain", x.ik_chain, req);
   if (has(kPoiSet)) r.string("poi_set", x.poi_set, !(spec.optional & kPoiSet));
   if (has(kDuration)) r.number("duration_s", x.duration_s, {.min = 0.0, .unit = "s"}, req);
-  if (has(kPose)) r.string("pose", x.pose, req);
+  if (has(kPose)) r.string("pose", x.pose, !(spec.optional & kPose));
   if (has(kDofChain)) r.string("dof_chain", x.dof_chain, req);
   if (has(kConfiguration)) r.string("configuration", x.configuration, req);
-  if (has(kBone)) r.string("bone", x.bone, req);
-  if (has(kObject)) r.string("object", x.object, req);
+  if (has(kBone)) r.string("bone", x.bone, !(spec.optional & kBone));
+  if (has(kObject)) r.string("object", x.object, !(spec.optional & kObject));
   if (has(kPoi)) r.string("poi", x.poi, req);
   if (has(kPosition))
     if (const json* pos = r.require("position")) read_position(*pos, r.pointer("position"), ctx.errors, x.position_m);
@@ -418,7 +389,6 @@ sim::TaskDescription parse_task(const json& v, const std::string& p, Context& ct
       ctx.broken_tasks.push_back(p);
       return t;
     }
-    add_grip_posture(action, ctx);
     sim::TaskDescription expanded = sim::expand_action(t.name, action, t.target_time_s, ap);
     t.rules = std::move(expanded.rules);
     t.target_time_s = expanded.target_time_s;
@@ -630,11 +600,11 @@ json result_json(const sim::TaskResult& x) {
   if (has(kIkChain)) j["ik_chain"] = x.ik_chain;
   if (has(kPoiSet) && (!(spec.optional & kPoiSet) || !x.poi_set.empty())) j["poi_set"] = x.poi_set;
   if (has(kDuration)) j["duration_s"] = x.duration_s;
-  if (has(kPose)) j["pose"] = x.pose;
+  if (has(kPose) && (!(spec.optional & kPose) || !x.pose.empty())) j["pose"] = x.pose;
   if (has(kDofChain)) j["dof_chain"] = x.dof_chain;
   if (has(kConfiguration)) j["configuration"] = x.configuration;
-  if (has(kBone)) j["bone"] = x.bone;
-  if (has(kObject)) j["object"] = x.object;
+  if (has(kBone) && (!(spec.optional & kBone) || !x.bone.empty())) j["bone"] = x.bone;
+  if (has(kObject) && (!(spec.optional & kObject) || !x.object.empty())) j["object"] = x.object;
   if (has(kPoi)) j["poi"] = x.poi;
   if (has(kPosition)) j["position"] = x.position_m;
   return j;
@@ -711,7 +681,7 @@ sim::ScenarioDescription parse_scenario(const json& document, const std::string&
                                         const sim::SceneDescription* scene) {
   sim::ScenarioDescription s;
   ErrorCollector found;  // this document's errors, to hide the semantic errors they cause
-  Context ctx{found, scene, {}, {}, {}, &s.poses};
+  Context ctx{found, scene, {}, {}, {}};
   const ObjectReader r(document, base, found, {"reference_arm", "ik_chains", "poses", "root"});
   if (r.is_object()) {
     std::size_t arm = 0;

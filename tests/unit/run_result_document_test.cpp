@@ -95,6 +95,16 @@ void expect_same(const sim::RunResult& a, const sim::RunResult& b) {
   }
   EXPECT_EQ(a.reference_arm, b.reference_arm);
   EXPECT_EQ(a.torques_estimated, b.torques_estimated);
+  EXPECT_EQ(a.planned_motions, b.planned_motions);
+  ASSERT_EQ(a.grasps.size(), b.grasps.size());
+  for (std::size_t i = 0; i < a.grasps.size(); ++i) {
+    EXPECT_EQ(a.grasps[i].object, b.grasps[i].object);
+    EXPECT_EQ(a.grasps[i].poi, b.grasps[i].poi);
+    EXPECT_EQ(a.grasps[i].configuration, b.grasps[i].configuration);
+    EXPECT_EQ(a.grasps[i].finger_contacts, b.grasps[i].finger_contacts);
+    EXPECT_TRUE(same_bits(a.grasps[i].palm_distance_m, b.grasps[i].palm_distance_m));
+    EXPECT_TRUE(same_bits(a.grasps[i].score, b.grasps[i].score));
+  }
   EXPECT_EQ(a.notes, b.notes);
 }
 
@@ -209,6 +219,9 @@ TEST(RunResultDocument, OptionalsNonFiniteValuesAndEverySideSurvive) {
   r.per_task["a/b"] = {m};
   r.per_task["a/~/c"] = {};
   r.torques_estimated = true;
+  r.planned_motions = 2;
+  r.grasps.push_back({"bar", "bar/front", "power", 7, 0.0123456789, 2.25});
+  r.grasps.push_back({"cup \"handle\"", "cup/rim", "pinch", 0, 0.0, 0.0});
   r.notes = {"note"};
   for (sim::Side side : {sim::Side::Center, sim::Side::Left, sim::Side::Right}) {
     r.reference_arm = side;

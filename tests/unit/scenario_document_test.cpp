@@ -322,10 +322,15 @@ TEST(ScenarioDocument, AutomotiveScenarioOfSection621ExpandsIntoRulesTheTaskMana
   std::vector<sim::TaskResultType> performed;
   for (const auto& x : env.performed) performed.push_back(x.type);
   using R = sim::TaskResultType;
-  // The grasp closes the right hand into its grip (the pose "grasp:RightHand" the parser added), then holds.
+  // The grasp names no grip posture: the right hand closes into the grip the Grasp Module plans at
+  // the PoI set (an ApplyPose with the hand, the object and the set, no pose), then holds.
   EXPECT_EQ(performed, (std::vector<R>{R::LookAt, R::MoveEndEffectorsToPoiSet, R::ApplyPose, R::AttachBoneToMoveable, R::FollowPoiSetPath}));
-  ASSERT_TRUE(s.poses.count("grasp:RightHand"));
-  EXPECT_EQ(s.poses.at("grasp:RightHand").size(), 15u) << "five digits, three joints each";
+  const sim::TaskResult& close = env.performed.at(2);
+  EXPECT_TRUE(close.pose.empty());
+  EXPECT_EQ(close.bone, "RightHand");
+  EXPECT_EQ(close.object, "handle");
+  EXPECT_FALSE(close.poi_set.empty());
+  EXPECT_TRUE(s.poses.empty()) << "no posture added for the grasp";
   for (const auto& t : tm.tasks()) {
     if (t.leaf) { EXPECT_EQ(t.target_time_s, 2.0) << t.path; }
   }

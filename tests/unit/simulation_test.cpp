@@ -84,6 +84,9 @@ ScenarioDescription open_the_drawer() {
   grasp.bone = "RightHand";
   grasp.object = "drawer";
   grasp.tolerance_m = 0.02;
+  // The handle is a point in front of the drawer's flat face, with nothing the Grasp Module could
+  // close the fingers around: the fingers close into a posture of the scenario's.
+  grasp.pose = "grip";
   HighLevelAction pull;
   pull.type = ActionType::Pull;
   pull.ik_chain = "right_arm_index";
@@ -92,6 +95,7 @@ ScenarioDescription open_the_drawer() {
   pull.configuration = "open";
   pull.at_least = 0.15;
   ScenarioDescription s;
+  for (const char* finger : {"RightIndexB_joint", "RightMiddleB_joint", "RightRingB_joint", "RightPinkyB_joint"}) s.poses["grip"][finger] = {deg_to_rad(70)};
   s.root = sequence("open-drawer", {expand_action("reach", reach("handle"), 1.0), expand_action("grasp", grasp, 0.2),
                                     expand_action("pull", pull, 1.5)});
   return s;

@@ -4,6 +4,7 @@
 #include "veritas/sim/floor_graph.hpp"
 #include "veritas/sim/forward_kinematics.hpp"
 #include "veritas/sim/gait_planner.hpp"
+#include "veritas/sim/grasp_planner.hpp"
 #include "veritas/sim/humanoid_body.hpp"
 #include "veritas/sim/ik_manager.hpp"
 #include "veritas/sim/joint_strength.hpp"
@@ -13,6 +14,7 @@
 #include "veritas/sim/planning_world.hpp"
 #include "veritas/sim/rng.hpp"
 #include "veritas/sim/scene.hpp"
+#include "veritas/sim/scene_grasp.hpp"
 #include "veritas/sim/scene_validation.hpp"
 #include "veritas/sim/walk_pose.hpp"
 
@@ -409,6 +411,11 @@ struct Simulation::State : TaskEnvironment {
   int look_motion = -1;
   std::string look_failed;
   int looks = 0;
+  /// The Grasp Module (§3.3.3): a planner per hand (built at its first grasp), why the last grasp
+  /// found no grip, and the grips chosen.
+  std::array<std::unique_ptr<GraspPlanner>, 2> grasp_planners;  // left, right
+  std::string grasp_failed;
+  std::vector<PlannedGrasp> grasps;
   std::vector<ExternalLoad> level1_loads;      // this step's, reused
   // add_chain_loads' scratch (it runs every step of a level-1 push or pull).
   mutable std::vector<MinMaxTerm> minmax_terms;
@@ -802,6 +809,43 @@ struct Simulation::State : TaskEnvironment {
     if (elapsed >= walk->duration_s) walk.reset();
   }
 
+  std::string grasp_failure() override { return grasp_failed; }
+
+  /// A planned grasp (ApplyPose with a hand, an object and a PoI set, no pose): the Grasp Module
+  /// searches the grip at the set's first PoI from the posture the reach left, and the arm and the
+  /// fingers move into it over the target time (the palm settles onto the surface as the fingers
+  /// close). No grip (none reachable without penetrating the object): nothing moves, and the
+  /// task's failure reads grasp_failure().
+  void start_grasp(const TaskResult& x, double t) {
+    grasp_failed.clear();
+    const Side side = x.bone == "LeftHand" ? Side::Left : Side::Right;
+    std::unique_ptr<GraspPlanner>& planner = grasp_planners[side == Side::Left ? 0 : 1];
+    if (!planner) planner = std::make_unique<GraspPlanner>(skeleton, ik, side);
+    const std::string& poi = setup.scene.poi_sets[static_cast<std::size_t>(poi_set_index(x.poi_set))].points.front();
+    const Configuration from = motion.commanded();
+    GraspPlan plan = plan_grasp_at_poi(*planner, *scene, poi, from, rng);
+    if (!plan.grasp) {
+      grasp_failed = plan.failure;
+      return;
+    }
+    const Grasp& g = *plan.grasp;
+    grasps.push_back({x.object, poi, g.configuration_name, g.score.finger_contacts, g.score.palm_distance_m, g.score.total});
+    std::vector<int> joints = planner->grasp_joints();
+    Configuration target = from;
+    for (int j : joints) {
+      const Joint& joint = joint_of(skeleton, j);
+      const auto in = g.configuration.joint_angles(joint);
+      auto out = target.joint_angles(joint);
+      std::copy(in.begin(), in.end(), out.begin());
+    }
+    if (level == 0) {  // data comparison: the grip exists and is taken at once
+      current = target;
+      motion.hold(current);
+      return;
+    }
+    started(motion.start(joints, {from, target}, x.duration_s, t), {}, nullptr);
+  }
+
   std::string planning_failure(const std::string& chain) override {
     const auto it = no_path.find(chain);
     return it == no_path.end() ? std::string() : it->second;
@@ -879,6 +923,10 @@ struct Simulation::State : TaskEnvironment {
         return;
       }
       case R::ApplyPose: {
+        if (x.pose.empty()) {
+          start_grasp(x, t);
+          return;
+        }
         if (level == 0) {
           current = pose_target(x.pose);
           motion.hold(current);
@@ -1447,6 +1495,7 @@ struct Simulation::State : TaskEnvironment {
     }
     r.collisions = collisions;
     r.planned_motions = planned_motions;
+    r.grasps = grasps;
     if (level >= 1 && !planning)
       r.notes.push_back(setup.params.planner ? "collision avoidance is off (params.collision.avoidance.enabled): reaches go straight between IK key postures"
                                              : "params.planner is none: reaches go straight between IK key postures");

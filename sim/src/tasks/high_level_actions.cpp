@@ -161,15 +161,23 @@ TaskDescription expand_action(const std::string& task_name, const HighLevelActio
       TaskResult report = result(R::ReportFailure_CannotReach);
       report.ik_chain = a.ik_chain;
       report.poi_set = a.poi_set;
-      if (a.pose.empty()) {  // no grip posture: the hand holds at once
+      const bool hand = a.bone == "LeftHand" || a.bone == "RightHand";
+      if (a.pose.empty() && !hand) {  // not a hand: it holds at once
         t.rules.push_back(rule("grasp", {once(), distance(C::DistanceAverage_EndEffectorsFromPoiSet_LessThan, a)}, {attach, task_state(TaskState::Succeeded)}));
         t.rules.push_back(rule("out_of_reach", {distance(C::DistanceAverage_EndEffectorsFromPoiSet_GreaterThan, a)}, {report, task_state(TaskState::Failed)}));
         break;
       }
-      // The fingers close into the grip posture over the target time, then the hand holds. Once they
-      // close the effector (a fingertip) leaves the PoI: its distance is judged before only.
+      // The fingers close into the grip posture over the target time, then the hand holds. With no
+      // posture of its own a hand closes into the grip the Grasp Module plans at the PoI (seed
+      // §3.3.3). Once they close the effector (a fingertip) leaves the PoI: its distance is judged
+      // before only.
       TaskResult close = result(R::ApplyPose);
       close.pose = a.pose;
+      if (a.pose.empty()) {
+        close.bone = a.bone;
+        close.object = a.object;
+        close.poi_set = a.poi_set;
+      }
       close.duration_s = time_s;
       TaskCondition closing = condition(C::TimesRuleHasBeenCalled_GreaterThan, 0.0);
       closing.rule = "close";

@@ -116,8 +116,12 @@ struct Checker {
         if (!std::isfinite(x.duration_s) || x.duration_s < 0.0) fail(xf + "/duration_s", "must be a finite number of seconds >= 0");
         if (x.type == R::SetRuleState && (x.rule.empty() || !known_rule(x.rule)))
           fail(xf + "/rule", "unknown rule \"" + x.rule + "\" (rules of this task: " + rule_list() + ")");
-        if ((x.type == R::ApplyPose || x.type == R::ApplyPoseInstantly) && !scenario.poses.count(x.pose))
-          fail(xf + "/pose", "unknown pose \"" + x.pose + "\"" + pose_list());
+        if (x.type == R::ApplyPose && x.pose.empty() && !x.object.empty()) {  // a planned grasp
+          if (x.bone != "LeftHand" && x.bone != "RightHand") fail(xf + "/bone", "a planned grasp (no pose) is by LeftHand or RightHand");
+          if (x.poi_set.empty()) fail(xf + "/poi_set", "names the PoI set whose first PoI the hand grasps");
+        } else if ((x.type == R::ApplyPose || x.type == R::ApplyPoseInstantly) && !scenario.poses.count(x.pose)) {
+          fail(xf + "/pose", "unknown pose \"" + x.pose + "\"" + pose_list() + (x.type == R::ApplyPose ? " (or no pose, with bone, object and poi_set: a planned grasp)" : ""));
+        }
         if ((x.type == R::MoveEndEffectorsToPoiSet || x.type == R::FollowPoiSetPath || x.type == R::ReportFailure_CannotReach)) {
           if (x.ik_chain.empty()) fail(xf + "/ik_chain", "names the ik-chain to move");
           if (x.poi_set.empty()) fail(xf + "/poi_set", "names the target PoI set");
@@ -378,6 +382,17 @@ void TaskManager::apply(int node, int rule, const TaskResult& x, double time_s, 
       if (const std::string why = env.walk_failure(); !why.empty()) {
         failures_.push_back({path, "no_path", std::nullopt, x.message.empty() ? why : x.message + ": " + why, time_s, ""});
         for (int n = node; n >= 0; n = nodes_[static_cast<std::size_t>(n)].parent) finish(n, TaskState::Failed, time_s, n == node ? why : std::string());
+      }
+      return;
+    case R::ApplyPose:
+      env.perform(x);
+      // The Grasp Module found no grip (seed §3.3.3): the hand cannot take hold of the object where
+      // it is, so the grasp fails at once as a reach that falls short does.
+      if (x.pose.empty()) {
+        if (const std::string why = env.grasp_failure(); !why.empty()) {
+          failures_.push_back({path, "cannot_reach", std::nullopt, x.message.empty() ? why : x.message + ": " + why, time_s, ""});
+          for (int n = node; n >= 0; n = nodes_[static_cast<std::size_t>(n)].parent) finish(n, TaskState::Failed, time_s, n == node ? why : std::string());
+        }
       }
       return;
     case R::LookAt:

@@ -42,7 +42,9 @@ struct HighLevelAction {
   int dof_index = 0;
   std::optional<double> at_least;
   std::optional<double> at_most;
-  std::string pose;  ///< pose: the posture; grasp: the grip posture the fingers close into (none: hold at once)
+  /// pose: the posture; grasp: the grip posture the fingers close into (none: a hand closes into
+  /// the grip the Grasp Module plans at the PoI set's first PoI, another bone holds at once).
+  std::string pose;
   std::vector<double> position_m;
   double tolerance_m = 0.01;
   double tolerance_rad = 0.0349065850398865915;  // 2 degrees

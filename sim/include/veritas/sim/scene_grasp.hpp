@@ -1,7 +1,7 @@
 #pragma once
 // The grasp planner (grasp_planner.hpp) on a run's scene: the grasped object's mesh where the object
-// is now, and the sphere of influence at one of its PoIs ("object/poi", seed §4.2). What a task
-// result that grasps would call; the Simulation does not call it yet (docs/planning.md).
+// is now, and the sphere of influence at one of its PoIs ("object/poi", seed §4.2). What the
+// Simulation calls for a planned grasp (docs/planning.md "Grasp planning", "In runs").
 #include "veritas/sim/grasp_planner.hpp"
 #include "veritas/sim/scenario_description.hpp"
 #include "veritas/sim/scene.hpp"

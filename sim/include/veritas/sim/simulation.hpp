@@ -111,6 +111,18 @@ class SimulationError : public std::invalid_argument {
 std::vector<SimulationError> simulation_errors(const RunSetup& setup);
 
 /// The outcome of a run (§6.1.1): success or failure with its data, durations, metrics.
+/// A grip the Grasp Module chose for a grasp (seed §3.3.3): where, which hand configuration, and
+/// its score's parts.
+struct PlannedGrasp {
+  std::string object;
+  std::string poi;               ///< "object/poi"
+  std::string configuration;     ///< the hand configuration: "power", "pinch", "hook", ...
+  int finger_contacts = 0;       ///< phalanges touching the object
+  double palm_distance_m = 0.0;  ///< palm centre to the PoI
+  double score = 0.0;            ///< the weighted sum of the three criteria
+  bool operator==(const PlannedGrasp&) const = default;
+};
+
 struct RunResult {
   bool succeeded = false;
   /// "completed", "task_failed", "max_sim_time" or "physics_instability".
@@ -129,6 +141,7 @@ struct RunResult {
   bool torques_estimated = false;  ///< level 1: Newton-Euler on the kinematic motion
   UnintendedCollisions collisions;  ///< levels 1 and 2
   int planned_motions = 0;          ///< reaches the motion planner planned
+  std::vector<PlannedGrasp> grasps; ///< the grips planned grasps chose, in order
   std::vector<std::string> notes;
 };
 

@@ -45,6 +45,9 @@ class TaskEnvironment {
   /// after the head, neck and eyes turned as far as their ranges allow), read right after
   /// perform(); empty when the target comes into sight.
   virtual std::string look_failure() { return {}; }
+  /// Why the last planned grasp (ApplyPose with an object and no pose) found no grip ("no_grasp:
+  /// ..."), read right after perform(); empty when the hand closes on the object.
+  virtual std::string grasp_failure() { return {}; }
 
   // ---- actions ----
   /// Carries out a result that acts on the avatar or the scene: MoveEndEffectorsToPoiSet,
