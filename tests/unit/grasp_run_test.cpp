@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
+
 using namespace veritas::sim;
 using veritas::sim::test::task_duration_s;
 
@@ -18,8 +20,9 @@ const Skeleton& skeleton() {
 }
 
 /// A 3 cm bar running left-right in front of the standing avatar's right shoulder at elbow height
-/// (a cupboard's bar handle), on a slide that pulls it towards the avatar; PoIs 3.5 cm in front of
-/// its axis (where the palm goes) and 0.3 m above it (nothing there to hold).
+/// (a cupboard's bar handle), on a slide that pulls it towards the avatar; PoIs on its axis (the
+/// grasp's sphere of influence, seed §3.3.3), 6 cm in front of it (where the reach takes the palm)
+/// and 0.3 m above it (nothing there to hold).
 SceneDescription bar_on_a_slide() {
   SceneDescription s;
   ObjectDescription floor;
@@ -42,9 +45,11 @@ SceneDescription bar_on_a_slide() {
   bar.pose.rotation = Quat(Eigen::AngleAxisd(-kPi / 2, Vec3::UnitX()));  // its axis (local z) along world y
   bar.mass_kg = 0.2;
   // In the bar's frame, local x is world x.
-  bar.pois.push_back(PoiDescription{"front", Vec3(-0.035, 0, 0), std::nullopt, std::nullopt});
+  bar.pois.push_back(PoiDescription{"axis", Vec3::Zero(), std::nullopt, std::nullopt});
+  bar.pois.push_back(PoiDescription{"front", Vec3(-0.06, 0, 0), std::nullopt, std::nullopt});
   bar.pois.push_back(PoiDescription{"above", Vec3(0, -0.30, 0), std::nullopt, std::nullopt});  // local -y: world +z
   s.objects.push_back(bar);
+  s.poi_sets.push_back(PoiSetDescription{"bar_axis", {"bar/axis"}});
   s.poi_sets.push_back(PoiSetDescription{"bar_front", {"bar/front"}});
   s.poi_sets.push_back(PoiSetDescription{"above_bar", {"bar/above"}});
   DofChainDescription slide;
@@ -70,22 +75,23 @@ TaskDescription sequence(const std::string& name, std::vector<TaskDescription> c
   return t;
 }
 
-/// Reach the PoI set with the palm (right_arm), grasp the bar there with no grip posture of its
-/// own, pull it out by 10 cm.
-ScenarioDescription grasp_and_pull(const std::string& poi_set) {
+/// Reach the PoI set with the palm (right_arm), grasp the bar at `grasp_at` with no grip posture of
+/// its own (the palm within 8 cm of it), pull it out by 10 cm.
+ScenarioDescription grasp_and_pull(const std::string& reach_to, const std::string& grasp_at) {
   HighLevelAction reach;
   reach.type = ActionType::Reach;
   reach.ik_chain = "right_arm";
-  reach.poi_set = poi_set;
+  reach.poi_set = reach_to;
   HighLevelAction grasp = reach;
   grasp.type = ActionType::Grasp;
+  grasp.poi_set = grasp_at;
   grasp.bone = "RightHand";
   grasp.object = "bar";
-  grasp.tolerance_m = 0.02;
+  grasp.tolerance_m = 0.08;
   HighLevelAction pull;
   pull.type = ActionType::Pull;
   pull.ik_chain = "right_arm";
-  pull.poi_set = poi_set;
+  pull.poi_set = grasp_at;
   pull.dof_chain = "slide";
   pull.configuration = "out";
   pull.at_least = 0.10;
@@ -94,13 +100,13 @@ ScenarioDescription grasp_and_pull(const std::string& poi_set) {
   return s;
 }
 
-RunSetup setup(ScenarioDescription scenario) {
+RunSetup setup(ScenarioDescription scenario, int level = 1) {
   RunSetup r;
   r.skeleton = &skeleton();
   r.scene = bar_on_a_slide();
   r.scenario = std::move(scenario);
   r.avatar.fixed_root = true;
-  r.params.level = 1;
+  r.params.level = level;
   r.params.seed = 5;
   r.params.max_sim_time_s = 10.0;
   return r;
@@ -109,13 +115,15 @@ RunSetup setup(ScenarioDescription scenario) {
 }  // namespace
 
 TEST(GraspRun, AHandWithNoGripPostureClosesIntoThePlannedGraspAndPullsTheBar) {
-  const RunResult r = run_simulation(setup(grasp_and_pull("bar_front")));
+  const RunResult r = run_simulation(setup(grasp_and_pull("bar_front", "bar_axis")));
   for (const TaskFailure& f : r.failures) ADD_FAILURE() << f.task << ": " << f.reason << " " << f.message;
   EXPECT_TRUE(r.succeeded) << r.end_reason;
   ASSERT_EQ(r.grasps.size(), 1u);
   const PlannedGrasp& g = r.grasps.front();
+  std::printf("planned grip: %s, %d finger contacts, palm %.3f m from the PoI, score %.3f; collisions %d\n", g.configuration.c_str(),
+              g.finger_contacts, g.palm_distance_m, g.score, r.collisions.count);
   EXPECT_EQ(g.object, "bar");
-  EXPECT_EQ(g.poi, "bar/front");
+  EXPECT_EQ(g.poi, "bar/axis");
   // A bar is wrapped (power) or hung in the fingers (hook), not pinched; several phalanges touch it.
   EXPECT_NE(g.configuration, "pinch");
   EXPECT_GE(g.finger_contacts, 3);
@@ -127,7 +135,7 @@ TEST(GraspRun, AHandWithNoGripPostureClosesIntoThePlannedGraspAndPullsTheBar) {
 }
 
 TEST(GraspRun, APoiWithNothingToHoldFailsTheGraspWithTheNoGraspReason) {
-  const RunResult r = run_simulation(setup(grasp_and_pull("above_bar")));
+  const RunResult r = run_simulation(setup(grasp_and_pull("above_bar", "above_bar")));
   EXPECT_FALSE(r.succeeded);
   ASSERT_EQ(r.failures.size(), 1u);
   const TaskFailure& f = r.failures.front();
@@ -144,11 +152,28 @@ TEST(GraspRun, APoiWithNothingToHoldFailsTheGraspWithTheNoGraspReason) {
 }
 
 TEST(GraspRun, AGraspWithNoPoseByABoneThatIsNoHandIsRefusedNamingTheField) {
-  ScenarioDescription s = grasp_and_pull("bar_front");
+  ScenarioDescription s = grasp_and_pull("bar_front", "bar_axis");
   TaskRule& close = s.root.children[1].rules[0];  // the grasp's first rule closes the hand
   ASSERT_EQ(close.results.at(0).type, TaskResultType::ApplyPose);
   close.results[0].bone = "Head";
   const std::vector<SimulationError> errors = simulation_errors(setup(s));
   ASSERT_FALSE(errors.empty());
   EXPECT_NE(errors.front().field().find("/results/0/bone"), std::string::npos) << errors.front().field();
+}
+
+TEST(GraspRun, AtLevel2TheMotorsCloseThePlannedGripAndTheHeldBarIsPulled) {
+  const RunResult r = run_simulation(setup(grasp_and_pull("bar_front", "bar_axis"), 2));
+  for (const TaskFailure& f : r.failures) ADD_FAILURE() << f.task << ": " << f.reason << " " << f.message << " " << f.distance_m.value_or(-1) << " " << f.joint << " t " << f.time_s;
+  EXPECT_TRUE(r.succeeded) << r.end_reason;
+  ASSERT_EQ(r.grasps.size(), 1u);
+  EXPECT_GE(r.grasps.front().finger_contacts, 3);
+}
+
+TEST(GraspRun, AtLevel0TheGripIsJudgedWithoutMoving) {
+  const RunResult found = run_simulation(setup(grasp_and_pull("bar_front", "bar_axis"), 0));
+  ASSERT_EQ(found.grasps.size(), 1u);
+  const RunResult none = run_simulation(setup(grasp_and_pull("above_bar", "above_bar"), 0));
+  ASSERT_FALSE(none.failures.empty());
+  EXPECT_EQ(none.failures.front().task, "pull-bar/grasp");
+  EXPECT_EQ(none.failures.front().message.rfind("no_grasp:", 0), 0u) << none.failures.front().message;
 }
