@@ -17,6 +17,7 @@ add_library(veritas_sim
   src/dynamics/collision_parameters.cpp
 )
 # Modules with their own source lists (kept apart so that they can grow independently).
+find_package(PkgConfig REQUIRED)
 include(src/scene/sources.cmake)
 include(src/humanoid_dynamics/sources.cmake)
 include(src/tasks/sources.cmake)
@@ -29,9 +30,9 @@ include(src/gait/sources.cmake)
 include(src/grasp/sources.cmake)
 include(src/vision/sources.cmake)
 include(src/hearing/sources.cmake)
+include(src/render/sources.cmake)
 add_library(veritas::sim ALIAS veritas_sim)
 target_include_directories(veritas_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-find_package(PkgConfig REQUIRED)
 pkg_check_modules(ODE REQUIRED IMPORTED_TARGET ode)
 pkg_check_modules(ASSIMP REQUIRED IMPORTED_TARGET assimp)
 target_link_libraries(veritas_sim PUBLIC Eigen3::Eigen PkgConfig::ODE PRIVATE PkgConfig::ASSIMP veritas_warnings)

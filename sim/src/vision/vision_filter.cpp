@@ -197,11 +197,55 @@ void apply_glare(cv::Mat& bgr, double severity) {
   }
 }
 
-cv::Mat filter_vision(const cv::Mat& bgr, const VisionCapabilities& vision, const VisionView& view) {
-  check_image(bgr);
+namespace {
+
+void check_view_and_vision(const VisionCapabilities& vision, const VisionView& view) {
   if (!(view.horizontal_fov_deg > 0.0 && view.horizontal_fov_deg < 180.0))
     throw std::invalid_argument("the horizontal field of view must be in (0, 180) deg, got " + std::to_string(view.horizontal_fov_deg));
   if (const auto errors = vision_capability_errors(vision); !errors.empty()) throw errors.front();
+}
+
+/// Multiplies every pixel of the mask by keep(r_px), r_px its distance from the image centre.
+template <class Keep>
+void scale_mask(cv::Mat& mask, Keep keep) {
+  const double cx = 0.5 * (mask.cols - 1), cy = 0.5 * (mask.rows - 1);
+  for (int y = 0; y < mask.rows; ++y) {
+    float* row = mask.ptr<float>(y);
+    const double dy = y - cy;
+    for (int x = 0; x < mask.cols; ++x) {
+      const double dx = x - cx;
+      row[x] *= static_cast<float>(keep(std::sqrt(dx * dx + dy * dy)));
+    }
+  }
+}
+
+}  // namespace
+
+cv::Mat vision_field_mask(const VisionCapabilities& vision, cv::Size size, const VisionView& view) {
+  check_view_and_vision(vision, view);
+  if (size.width <= 0 || size.height <= 0) throw std::invalid_argument("the field mask needs a non-empty image size");
+  cv::Mat mask(size, CV_32FC1, cv::Scalar(1.0));
+  for (const VisionImpairment& v : vision.impairments) {
+    if (v.type == "glaucoma") {
+      // As apply_glaucoma: full loss (by severity) beyond the radius, full sight one edge inside.
+      const double field = parameter(v, "remaining_field_deg");
+      const double inner = field_radius_px(std::max(0.0, field - edge_width_deg(field)), size.width, view);
+      const double outer = field_radius_px(field, size.width, view);
+      scale_mask(mask, [&](double r) { return 1.0 - v.severity * smoothstep(inner, outer, r); });
+    } else if (v.type == "macular_degeneration") {
+      // As apply_macular_degeneration's dark blur over the scotoma.
+      const double scotoma = parameter(v, "scotoma_deg");
+      const double lost = field_radius_px(scotoma, size.width, view);
+      const double lost_edge = field_radius_px(scotoma + edge_width_deg(scotoma), size.width, view);
+      scale_mask(mask, [&](double r) { return 1.0 - v.severity * (1.0 - smoothstep(lost, lost_edge, r)); });
+    }
+  }
+  return mask;
+}
+
+cv::Mat filter_vision(const cv::Mat& bgr, const VisionCapabilities& vision, const VisionView& view) {
+  check_image(bgr);
+  check_view_and_vision(vision, view);
   cv::Mat out = bgr.clone();
   for (const VisionImpairment& v : vision.impairments) {
     if (const auto colour = colour_deficiency_from_name(v.type)) apply_colour_deficiency(out, colour_deficiency_model(*colour, v.severity));

@@ -36,6 +36,15 @@ void apply_glaucoma(cv::Mat& bgr, double remaining_field_deg, double severity, c
 void apply_macular_degeneration(cv::Mat& bgr, double scotoma_deg, double severity, const VisionView& view);
 void apply_glare(cv::Mat& bgr, double severity);
 
+/// What the field filters leave of each pixel (CV_32FC1 of `size`): 1 where the field is intact,
+/// 1 - severity where glaucoma's field is lost or macular degeneration's scotoma lies, the soft
+/// edges between, the impairments' weights multiplied (the colour deficiencies and glare lose no
+/// field: 1). The same radii and edges as apply_glaucoma and apply_macular_degeneration (the
+/// scotoma's dark blur; the contrast loss around it loses no field). Same errors as filter_vision.
+cv::Mat vision_field_mask(const VisionCapabilities& vision, cv::Size size, const VisionView& view = {});
+/// A pixel whose field mask is below this has lost its field (less than half its light is left).
+inline constexpr double kFieldLostBelow = 0.5;
+
 /// The pixel radius of a field angle (degrees from the line of sight) in an image `width_px` wide.
 double field_radius_px(double angle_deg, int width_px, const VisionView& view);
 
