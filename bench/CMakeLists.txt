@@ -56,10 +56,10 @@ endif()
 include(store.cmake)   # frames and runs written per second into the SQLite store
 include(server.cmake)  # bare Beast server for the wrk comparison, WebSocket fan-out
 
-# The senses (issue 12): the vision filters at 640x480 against a bare cv::transform, and the
-# hearing filter on a 10 s clip.
+# The senses (issue 12): the vision filters at 640x480 against a bare cv::transform, the hearing
+# filter on a 10 s clip, and the two-eye render of the automotive example (its job through the API).
 add_executable(bench_vision bench_vision.cpp)
-target_link_libraries(bench_vision PRIVATE veritas::sim benchmark::benchmark)
+target_link_libraries(bench_vision PRIVATE veritas::api veritas::render benchmark::benchmark)
 if(VERITAS_BUILD_TESTS)
   add_test(NAME bench_vision_runs COMMAND bench_vision --benchmark_min_time=0.01)
 endif()

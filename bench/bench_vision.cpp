@@ -1,8 +1,16 @@
 // The senses (issue 12): each vision filter at 640x480 and the whole stack, against a bare
 // cv::transform with a 3x3 matrix in the same run (8-bit, and float on linear RGB), and the
 // hearing filter on a 10 s mono 44.1 kHz clip. Goals: colour filter <= 1.5x the bare transform,
-// whole stack <= 5 ms, hearing <= 20 ms (bench/README.md).
+// whole stack <= 5 ms, hearing <= 20 ms (bench/README.md). And the two-eye render at 320x240 of
+// the automotive example's scene with the avatar at its seat (goal <= 15 ms).
+#include "veritas/api/examples.hpp"
+#include "veritas/api/job_document.hpp"
 #include "veritas/sim/colour_deficiency.hpp"
+#include "veritas/sim/eye_camera.hpp"
+#include "veritas/sim/eye_scene.hpp"
+#include "veritas/sim/eye_view.hpp"
+#include "veritas/sim/simulation.hpp"
+#include "veritas/sim/study.hpp"
 #include "veritas/sim/hearing_filter.hpp"
 #include "veritas/sim/vision_filter.hpp"
 
@@ -126,6 +134,34 @@ void BM_HearingFilter10sMonoSymmetric(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_HearingFilter10sMonoSymmetric)->Unit(benchmark::kMillisecond);
+
+// Both eyes of the automotive-handle example at its start (the avatar seated at the door, looking
+// ahead), 320x240, 60 degrees: the colour and id passes of each eye, read back into cv::Mats.
+void BM_EyeViewsAutomotive320x240(benchmark::State& state) {
+  const veritas::sim::StudySpec spec = veritas::api::validate_job(nlohmann::json::parse(veritas::api::example_json("automotive-handle")), {});
+  const Skeleton& skeleton = spec.users.front().skeleton;
+  const Configuration start = initial_configuration(skeleton, spec.users.front().avatar.value_or(spec.avatar));
+  const EyeScene scene = build_eye_scene(spec.scene, &skeleton);
+  std::vector<Pose3> poses;
+  for (const ObjectDescription& o : spec.scene.objects) {
+    Pose3 p = Pose3::Identity();
+    p.translate(o.pose.position_m);
+    p.rotate(o.pose.rotation.normalized());
+    poses.push_back(p);
+  }
+  const std::array<EyeCamera, 2> cameras = eye_cameras(skeleton, start, {}, {320, 240, 60.0});
+  EyeRenderer renderer;
+  long pixels_seen = 0;
+  for (auto _ : state) {
+    for (const EyeCamera& camera : cameras) {
+      const EyeView view = renderer.render(camera, scene, poses, &start);
+      pixels_seen += cv::countNonZero(view.object_ids != kEyeViewBackgroundId);
+      benchmark::DoNotOptimize(view.bgr.data);
+    }
+  }
+  state.counters["drawn_share"] = static_cast<double>(pixels_seen) / (2.0 * 320 * 240 * static_cast<double>(state.iterations()));
+}
+BENCHMARK(BM_EyeViewsAutomotive320x240)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
