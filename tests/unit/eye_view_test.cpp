@@ -222,6 +222,9 @@ TEST(EyeView, BadCameraOrPoseCountIsRefusedNamingTheField) {
   EXPECT_THROW(renderer.render(camera, scene, {}), std::invalid_argument);
   const std::vector<Pose3> one_pose{Pose3::Identity()};
   EXPECT_THROW(renderer.render(camera_along_x(), scene, one_pose), std::invalid_argument);
+  const Skeleton skeleton = build_skeleton();
+  const Configuration wrong;  // no DoF angles
+  EXPECT_THROW(renderer.render(camera_along_x(), build_eye_scene({}, &skeleton), {}, &wrong), std::invalid_argument);
 }
 
 TEST(TargetVisibility, GlaucomaLosesATarget40DegreesOffTheLineOfSightFullVisionKeepsIt) {

@@ -109,6 +109,9 @@ EyeView EyeRenderer::render(const EyeCamera& camera, const EyeScene& scene, std:
   if (object_poses.size() != scene.objects.size())
     throw std::invalid_argument("eye view: " + std::to_string(object_poses.size()) + " object poses for " + std::to_string(scene.objects.size()) +
                                 " objects");
+  if (avatar && scene.skeleton && avatar->dof_angles_rad.size() != static_cast<std::size_t>(scene.skeleton->dof_count))
+    throw std::invalid_argument("eye view: the avatar configuration has " + std::to_string(avatar->dof_angles_rad.size()) + " DoF angles for a skeleton of " +
+                                std::to_string(scene.skeleton->dof_count));
   if (scene.objects.size() >= kAvatarCode - 1) throw std::invalid_argument("eye view: too many objects for the id buffer");
   const int w = camera.width_px, h = camera.height_px;
   Context& c = *context_;

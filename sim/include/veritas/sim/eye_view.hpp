@@ -41,7 +41,7 @@ class EyeRenderer {
   /// The view of `camera` (validate_eye_camera) on `scene` with the objects at `object_poses`
   /// (world, by object index: as many as scene.objects) and, when the scene holds a skeleton and
   /// `avatar` is given, the avatar's body in that configuration. Throws std::invalid_argument for
-  /// a bad camera or a pose count that does not match.
+  /// a bad camera, a pose count that does not match or a configuration not of the scene's skeleton.
   EyeView render(const EyeCamera& camera, const EyeScene& scene, std::span<const Pose3> object_poses,
                  const Configuration* avatar = nullptr);
 
