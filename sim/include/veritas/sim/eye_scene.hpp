@@ -8,7 +8,8 @@
 // Light (one fixed directional light plus ambient, Lambertian, computed in linear light per
 // vertex: the object's sRGB colour decoded, multiplied by ambient + diffuse max(0, n . l) and
 // encoded again): a face turned full to the light shows its document colour, one turned away
-// `ambient` of it in linear light. The default light comes from above, in front-left of a scene
+// `ambient` of it in linear light. Between the vertices GL interpolates the encoded colours
+// (Gouraud; exact at the vertices, an approximation across large faces). The default light comes from above, in front-left of a scene
 // whose forward is +x (an estimate of an interior's ceiling light; nothing in the seed fixes it).
 #include "veritas/sim/configuration.hpp"
 #include "veritas/sim/math.hpp"
