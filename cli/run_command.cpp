@@ -6,6 +6,7 @@
 #include "text_table.hpp"
 
 #include "veritas/api/results_document.hpp"
+#include "veritas/sim/eye_frames.hpp"
 
 #include <unistd.h>
 
@@ -16,6 +17,8 @@
 #include <filesystem>
 #include <fstream>
 #include <map>
+#include <memory>
+#include <optional>
 #include <vector>
 
 namespace veritas::cli {
@@ -119,6 +122,37 @@ int run_command(const Args& args) {
   const bool tty = isatty(fileno(stderr)) != 0;
   const auto start = std::chrono::steady_clock::now();
   double simulated_s = 0.0;
+  // Eye frames (params.vision) with --out: DIR/frames/NNN-USER-REP-FFFF-EYE.png, NNN the run's
+  // number as in DIR/runs (without --out there is nowhere to put them: none are rendered).
+  namespace fs = std::filesystem;
+  sim::StudyStepObserver record_frames;
+  std::unique_ptr<sim::EyeRenderer> renderer;
+  std::optional<sim::EyeFrameRecorder> recorder;
+  int recorder_run = -1, frames_written = 0;
+  if (study.frames && !out_dir.empty()) {
+    renderer = std::make_unique<sim::EyeRenderer>();
+    fs::create_directories(fs::path(out_dir) / "frames");
+    record_frames = [&](int user, int rep, const sim::Simulation& simulation) {
+      const int run = user * study.repetitions + rep;
+      if (run != recorder_run) {
+        recorder.emplace(*renderer, study.scene, study.users[static_cast<std::size_t>(user)].skeleton, study.users[static_cast<std::size_t>(user)].vision,
+                         *study.frames);
+        recorder_run = run;
+      }
+      for (const sim::EyeFrame& f : recorder->due(simulation)) {
+        char name[32];
+        std::snprintf(name, sizeof name, "%03d-", run);
+        char suffix[32];
+        std::snprintf(suffix, sizeof suffix, "-%04d-", f.index);
+        std::ofstream(fs::path(out_dir) / "frames" /
+                          (name + file_safe(study.users[static_cast<std::size_t>(user)].name) + "-" + std::to_string(rep + 1) + suffix +
+                           std::string(sim::eye_name(f.eye)) + ".png"),
+                      std::ios::binary)
+            << f.png;
+        ++frames_written;
+      }
+    };
+  }
   const sim::StudyResult result = sim::run_study(study, [&](int done, int total, int user, int rep, const sim::RunResult& r) {
     simulated_s += r.duration_s;
     constexpr int kWidth = 30;
@@ -128,13 +162,12 @@ int run_command(const Args& args) {
                  "##############################", kWidth - filled, "", done, total, study.users[static_cast<std::size_t>(user)].name.c_str(),
                  rep + 1, r.succeeded ? "succeeded" : r.end_reason.c_str(), r.duration_s, wall > 0 ? simulated_s / wall : 0.0, tty ? "" : "\n");
     std::fflush(stderr);
-  });
+  }, record_frames);
   if (tty) std::fputs("\n", stderr);
   std::vector<const sim::Skeleton*> skeletons;
   for (const sim::StudyUser& u : study.users) skeletons.push_back(&u.skeleton);
   const nlohmann::json summary = api::results_summary(result, skeletons, study.name, "succeeded");
   if (!out_dir.empty()) {
-    namespace fs = std::filesystem;
     fs::create_directories(fs::path(out_dir) / "runs");
     std::ofstream(fs::path(out_dir) / "results.json") << summary.dump(2) << "\n";
     int index = 0;
@@ -146,6 +179,7 @@ int run_command(const Args& args) {
             << api::run_document(result, *skeletons[u], static_cast<int>(u), static_cast<int>(r)).dump(2) << "\n";
       }
     std::fprintf(stderr, "wrote %s/results.json and %d run documents in %s/runs\n", out_dir.c_str(), index, out_dir.c_str());
+    if (study.frames) std::fprintf(stderr, "wrote %d eye frames in %s/frames\n", frames_written, out_dir.c_str());
   }
   if (json) {
     std::printf("%s\n", summary.dump(2).c_str());

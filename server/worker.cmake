@@ -3,7 +3,7 @@
 find_package(Threads REQUIRED)
 
 add_executable(veritas-worker worker/worker_main.cpp worker/run_executor.cpp)
-target_link_libraries(veritas-worker PRIVATE veritas::api veritas::sim veritas_warnings)
+target_link_libraries(veritas-worker PRIVATE veritas::api veritas::sim veritas::render veritas_warnings)
 veritas_precompile_common(veritas-worker <nlohmann/json.hpp>)
 
 add_library(veritas_worker_pool STATIC src/worker_pool.cpp)

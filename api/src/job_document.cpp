@@ -47,7 +47,10 @@ Job parse_job(const json& document, ErrorCollector& errors) {
     }
   }
   if (avatar != nullptr) job.avatar = parse_avatar(*avatar, "/avatar", errors);
-  if (const json* params = r.find("params")) job.params = parse_params(*params, "/params", errors);
+  if (const json* params = r.find("params")) {
+    job.params = parse_params(*params, "/params", errors);
+    job.vision_given = params->is_object() && params->contains("vision");
+  }
   return job;
 }
 
@@ -87,6 +90,16 @@ sim::StudySpec make_study(const Job& job, const AssetResolver& assets) {
   s.scene = job.scene;
   s.scenario = job.scenario;
   s.repetitions = job.params.repetitions;
+  if (job.vision_given && job.params.vision.frames_every_s > 0.0) {
+    const VisionParams& v = job.params.vision;
+    sim::EyeFrameSettings f;
+    f.every_s = v.frames_every_s;
+    f.size.width_px = v.width;
+    f.size.height_px = v.height;
+    f.left = v.eyes != Eyes::Right;
+    f.right = v.eyes != Eyes::Left;
+    s.frames = f;
+  }
   // Scene meshes: asset ids to files.
   for (std::size_t i = 0; i < s.scene.objects.size(); ++i) {
     if (auto* mesh = std::get_if<sim::MeshShape>(&s.scene.objects[i].shape)) {

@@ -174,8 +174,10 @@ void Dispatcher::on_message(const std::string& job_id, int run, std::string_view
       }
       if (delta > 0) metrics_.add_sim_steps(static_cast<std::uint64_t>(delta));
       hub_.publish_step(job_id, run, step, make_message(line));
-    } else if (type == "task" || type == "frame") {
+    } else if (type == "task") {
       enqueue(Record{Record::Kind::Event, job_id, run, std::string(type), line, {}});
+    } else if (type == "frame") {
+      enqueue(Record{Record::Kind::Frame, job_id, run, std::string(type), line, {}});
     } else if (type == "series") {
       enqueue(Record{Record::Kind::Series, job_id, run, std::string(type), line, {}});
     }
@@ -225,6 +227,36 @@ void Dispatcher::record_batch(std::vector<Record>& batch) {
           messages.push_back(make_message(batch[k].line));
         }
         hub_.publish_lifecycle(r.job_id, messages, [&] { store_.append_events(events); });
+      } else if (r.kind == Record::Kind::Frame) {
+        // The PNG goes to the frames table; the stream (and its replay for late joiners) gets the
+        // CONTRACT §3 frame message that points at it.
+        std::vector<storage::FrameRecord> frames;
+        std::vector<storage::EventRecord> events;
+        std::vector<Message> messages;
+        for (std::size_t k = i; k < end; ++k) {
+          const json j = json::parse(batch[k].line);
+          const int index = j.at("index").get<int>();
+          if (index >= options_.max_frames_per_run) continue;  // the job's limit was checked at submission: a guard
+          storage::FrameRecord f;
+          f.job_id = batch[k].job_id;
+          f.run = batch[k].run;
+          f.id = f.job_id + "-r" + std::to_string(f.run) + "-f" + std::to_string(index);
+          f.t_s = j.at("t").get<double>();
+          f.eye = j.at("eye").get<std::string>();
+          f.filtered = true;
+          f.width = j.at("width").get<int>();
+          f.height = j.at("height").get<int>();
+          f.png = base64_decode(j.at("png").get<std::string>());
+          const std::string message = json{{"type", "frame"}, {"run", f.run}, {"frame_id", f.id}, {"t", f.t_s}, {"eye", f.eye},
+                                           {"url", "/api/v1/frames/" + f.id}}.dump();
+          events.push_back({0, f.job_id, f.run, "frame", message});
+          messages.push_back(make_message(message));
+          frames.push_back(std::move(f));
+        }
+        hub_.publish_lifecycle(r.job_id, messages, [&] {
+          store_.put_frames(frames);
+          store_.append_events(events);
+        });
       } else {
         std::vector<storage::SeriesChunk> chunks;
         for (std::size_t k = i; k < end; ++k) {

@@ -54,7 +54,7 @@ class Dispatcher {
   // steps go straight to the hub; everything that is stored goes through the recorder thread,
   // in order, consecutive events of a job in one transaction.
   struct Record {
-    enum class Kind { Event, Series, Exit } kind;
+    enum class Kind { Event, Series, Frame, Exit } kind;
     std::string job_id;
     int run = 0;
     std::string type;

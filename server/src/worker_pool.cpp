@@ -307,7 +307,7 @@ void WorkerPool::handle_line(Worker& w, std::string line, Callbacks& out) {
     return;
   }
   // Route with the protocol's own constants: the view outlives the callback's line.
-  for (const std::string_view forwarded : {proto::kTypeStep, proto::kTypeTask, proto::kTypeSeries})
+  for (const std::string_view forwarded : {proto::kTypeStep, proto::kTypeTask, proto::kTypeSeries, proto::kTypeFrame})
     if (type == forwarded) {
       if (events_.on_message)
         out.push_back([this, job = w.job_id, run = w.run, forwarded, line = std::move(line)] {

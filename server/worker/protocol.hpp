@@ -28,6 +28,8 @@ inline constexpr std::string_view kTypeReady = "ready";    ///< {"type":"ready",
 inline constexpr std::string_view kTypeStep = "step";      ///< CONTRACT §3 step message, forwarded verbatim
 inline constexpr std::string_view kTypeTask = "task";      ///< CONTRACT §3 task message, forwarded verbatim
 inline constexpr std::string_view kTypeSeries = "series";  ///< {"type":"series","run","chunk","encoding":"base64","data"}
+/// {"type":"frame","run","index","t","eye","width","height","png"}: an eye frame (base64 PNG)
+inline constexpr std::string_view kTypeFrame = "frame";
 inline constexpr std::string_view kTypeDone = "done";      ///< the run ended: "status":"finished"|"cancelled"
 inline constexpr std::string_view kTypeError = "error";    ///< {"type":"error","run","message"}: the run could not run
 inline constexpr std::string_view kStatusFinished = "finished";

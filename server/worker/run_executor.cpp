@@ -6,6 +6,7 @@
 #include "veritas/api/motion_series.hpp"
 #include "veritas/api/results_document.hpp"
 #include "veritas/api/run_result_document.hpp"
+#include "veritas/sim/eye_frames.hpp"
 #include "veritas/sim/forward_kinematics.hpp"
 
 #include <sys/resource.h>
@@ -259,6 +260,24 @@ RunEnd RunExecutor::run(const json& request, int run) {
   sim::Simulation simulation(sim::run_setup(study, user, repetition));
   const std::string run_text = std::to_string(run);
 
+  // Eye frames (params.vision): rendered, filtered and sent as they come due.
+  std::optional<sim::EyeFrameRecorder> recorder;
+  if (study.frames) {
+    if (!renderer_) renderer_ = std::make_unique<sim::EyeRenderer>();
+    recorder.emplace(*renderer_, study.scene, skeleton, study.users[static_cast<std::size_t>(user)].vision, *study.frames);
+  }
+  auto write_frames = [&] {
+    if (!recorder) return;
+    for (const sim::EyeFrame& f : recorder->due(simulation)) {
+      std::string frame = R"({"type":"frame","run":)" + run_text + R"(,"index":)" + std::to_string(f.index) + R"(,"t":)";
+      append_number(frame, f.t_s, 6);
+      frame += R"(,"eye":")" + std::string(sim::eye_name(f.eye)) + R"(","width":)" + std::to_string(f.width_px) + R"(,"height":)" +
+               std::to_string(f.height_px) + R"(,"png":")" + base64_encode(f.png) + "\"}";
+      out_.write_line(frame);
+    }
+  };
+  write_frames();  // what the user sees at t = 0
+
   // Objects in the scene description's order (the stream's "hello" names them so).
   const auto poses0 = simulation.object_poses();
   std::vector<std::size_t> object_order;
@@ -372,6 +391,7 @@ RunEnd RunExecutor::run(const json& request, int run) {
     const long before = simulation.steps();
     simulation.step();
     write_task_events();
+    write_frames();
     const long now = simulation.steps();
     if (now != before) {  // the last call may only settle the tasks, without a world step
       if (stream_every > 0 && now % stream_every == 0) write_step();

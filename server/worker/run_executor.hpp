@@ -4,6 +4,10 @@
 // (or one error line). The process around it (signals, stdin) is worker_main.cpp's.
 #include "veritas/sim/study.hpp"
 
+namespace veritas::sim {
+class EyeRenderer;
+}
+
 #include <nlohmann/json.hpp>
 
 #include <functional>
@@ -53,6 +57,7 @@ class RunExecutor {
   LineWriter& out_;
   std::function<bool()> stop_requested_;
   std::unique_ptr<CachedStudy> cache_;
+  std::unique_ptr<sim::EyeRenderer> renderer_;  // one GL context per worker, made at its first frame
   int current_run_ = -1;  // the last job's study: its next run skips validation
 };
 

@@ -7,7 +7,7 @@ target_sources(veritas_sim PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/render/eye_scene.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/render/target_visibility.cpp
 )
-add_library(veritas_render STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/render/eye_renderer.cpp)
+add_library(veritas_render STATIC ${CMAKE_CURRENT_SOURCE_DIR}/src/render/eye_renderer.cpp ${CMAKE_CURRENT_SOURCE_DIR}/src/render/eye_frames.cpp)
 add_library(veritas::render ALIAS veritas_render)
 pkg_check_modules(OSMESA REQUIRED IMPORTED_TARGET osmesa)
 target_link_libraries(veritas_render PUBLIC veritas_sim PRIVATE PkgConfig::OSMESA veritas_warnings)

@@ -88,7 +88,7 @@ std::vector<SimulationError> study_errors(const StudySpec& spec) {
   return errors;
 }
 
-StudyResult run_study(const StudySpec& spec, const StudyProgress& progress) {
+StudyResult run_study(const StudySpec& spec, const StudyProgress& progress, const StudyStepObserver& on_step) {
   const std::vector<SimulationError> errors = study_errors(spec);
   if (!errors.empty()) throw errors.front();
   StudyResult result;
@@ -102,7 +102,17 @@ StudyResult run_study(const StudySpec& spec, const StudyProgress& progress) {
     for (int rep = 0; rep < spec.repetitions; ++rep) {
       RunSetup setup = run_setup(spec, static_cast<int>(u), rep);
       runs.seeds.push_back(setup.params.seed);
-      runs.runs.push_back(run_simulation(std::move(setup)));
+      if (on_step) {
+        Simulation simulation(std::move(setup));
+        on_step(static_cast<int>(u), rep, simulation);
+        while (!simulation.finished()) {
+          simulation.step();
+          on_step(static_cast<int>(u), rep, simulation);
+        }
+        runs.runs.push_back(simulation.result());
+      } else {
+        runs.runs.push_back(run_simulation(std::move(setup)));
+      }
       ++done;
       if (progress) progress(done, total, static_cast<int>(u), rep, runs.runs.back());
     }

@@ -30,6 +30,8 @@ struct Job {
   std::vector<std::optional<AvatarSpec>> user_avatars;
   AvatarSpec avatar;
   RunParams params;
+  /// The document's params has `vision`: the runs render eye frames (every frames_every_s > 0).
+  bool vision_given = false;
 };
 
 /// Turns an asset id of the job (a mesh) into a readable file; nullopt when there is no such asset.

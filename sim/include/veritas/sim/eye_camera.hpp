@@ -24,6 +24,15 @@ struct EyeViewSize {
   double horizontal_fov_deg = 60.0;
 };
 
+/// Eye frames in a run (CONTRACT §2 frames, the job's `params.vision`): every `every_s` of simulated
+/// time from t = 0, each eye asked for rendered at `size` and filtered through the user's vision.
+struct EyeFrameSettings {
+  double every_s = 1.0;  ///< > 0
+  EyeViewSize size;
+  bool left = true;
+  bool right = true;
+};
+
 struct EyeCamera {
   Vec3 position_m = Vec3::Zero();
   Vec3 look_direction = Vec3::UnitX();  ///< world; need not be unit

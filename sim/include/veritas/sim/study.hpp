@@ -7,6 +7,7 @@
 // automotive experiment (§6.2.1) the rheumatoid-arthritis user "could not reach the compartment, so,
 // this user's seated location was moved a little bit towards the storage compartment", within the
 // same experiment.
+#include "veritas/sim/eye_camera.hpp"
 #include "veritas/sim/simulation.hpp"
 
 #include <cstdint>
@@ -39,6 +40,9 @@ struct StudySpec {
   std::vector<StudyUser> users;
   SimulationParameters params;   ///< params.seed is the study's seed
   int repetitions = 1;
+  /// The runs render eye frames (the job's params.vision; eye_frames.hpp, in the renderer's
+  /// library); none: no frames.
+  std::optional<EyeFrameSettings> frames;
 };
 
 struct UserRuns {
@@ -83,7 +87,11 @@ using StudyProgress = std::function<void(int done, int total, int user_index, in
 /// Every reason the study cannot run (each user checked: its skeleton names the same joints).
 std::vector<SimulationError> study_errors(const StudySpec& spec);
 
+/// Called with each run's Simulation before its first step and after every step (a viewer's or a
+/// frame recorder's look at the run as it goes).
+using StudyStepObserver = std::function<void(int user_index, int repetition, const Simulation& simulation)>;
+
 /// Runs every user x repetition in order on this thread.
-StudyResult run_study(const StudySpec& spec, const StudyProgress& progress = {});
+StudyResult run_study(const StudySpec& spec, const StudyProgress& progress = {}, const StudyStepObserver& on_step = {});
 
 }  // namespace veritas::sim
