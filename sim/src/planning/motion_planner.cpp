@@ -4,6 +4,8 @@
 #include "veritas/sim/humanoid_body.hpp"
 #include "veritas/sim/physics_world.hpp"
 
+#include "chain_space.hpp"
+
 #include <ompl/base/MotionValidator.h>
 #include <ompl/base/PlannerTerminationCondition.h>
 #include <ompl/base/ProblemDefinition.h>
@@ -46,6 +48,8 @@ std::string_view planner_name(PlannerKind kind) {
   }
   return "rrt-connect";
 }
+
+using namespace planning_detail;
 
 namespace {
 
@@ -92,53 +96,8 @@ void smallest_below(const Skeleton& s, int bone, double& smallest) {
   for (int c : bone_at(s, bone).child_joints) smallest_below(s, joint_at(s, c).child_bone, smallest);
 }
 
-/// splitmix64: independent 32-bit seeds for the generators drawn from one caller's seed.
-std::uint_fast32_t derive_seed(std::uint64_t seed, std::uint64_t stream) {
-  std::uint64_t z = seed + 0x9E3779B97F4A7C15ull * (stream + 1);
-  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
-  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
-  z ^= z >> 31;
-  return static_cast<std::uint_fast32_t>(z & 0xFFFFFFFFu);
-}
-
 using Values = std::vector<double>;
 
-/// The chain's space with Eq. 40 as its metric.
-class ChainStateSpace : public ob::RealVectorStateSpace {
- public:
-  explicit ChainStateSpace(const PlanningSpace& space)
-      : ob::RealVectorStateSpace(static_cast<unsigned int>(space.dimension())), space_(space) {
-    ob::RealVectorBounds bounds(static_cast<unsigned int>(space.dimension()));
-    for (int d = 0; d < space.dimension(); ++d) {
-      bounds.setLow(static_cast<unsigned int>(d), space.lower_rad[static_cast<std::size_t>(d)]);
-      bounds.setHigh(static_cast<unsigned int>(d), space.upper_rad[static_cast<std::size_t>(d)]);
-    }
-    setBounds(bounds);
-    setName("chain_" + space.chain_name);
-  }
-  double distance(const ob::State* a, const ob::State* b) const override {
-    const unsigned int n = getDimension();
-    return space_.distance({a->as<StateType>()->values, n}, {b->as<StateType>()->values, n});
-  }
-  /// The largest Eq. 40 distance within the bounds: the mean of the ranges.
-  double getMaximumExtent() const override {
-    double sum = 0.0;
-    for (int d = 0; d < space_.dimension(); ++d)
-      sum += space_.upper_rad[static_cast<std::size_t>(d)] - space_.lower_rad[static_cast<std::size_t>(d)];
-    return space_.dimension() > 0 ? sum / space_.dimension() : 0.0;
-  }
-
- private:
-  const PlanningSpace& space_;
-};
-
-/// OMPL's uniform sampler with its generator seeded by us rather than from the global seed.
-class SeededStateSampler : public ob::RealVectorStateSampler {
- public:
-  SeededStateSampler(const ob::StateSpace* space, std::uint_fast32_t seed) : ob::RealVectorStateSampler(space) {
-    rng_.setLocalSeed(seed);
-  }
-};
 
 template <class Planner>
 class Seeded : public Planner {
@@ -154,6 +113,50 @@ class RoadmapPrm : public og::PRM {
   Vertex add(const ob::State* s) { return addMilestone(si_->cloneState(s)); }
   bool connected(Vertex a, Vertex b) { return sameComponent(a, b); }
   ob::PathPtr path(Vertex a, Vertex b) { return constructSolution(a, b); }
+
+  /// The graph as data: vertices in index order (the graph's vertex list is a vector), edges in the
+  /// order they were added (the graph's edge list keeps it).
+  PrmRoadmap snapshot() const {
+    PrmRoadmap r;
+    r.dimension = static_cast<int>(si_->getStateDimension());
+    const std::size_t n = boost::num_vertices(g_);
+    r.milestones_rad.reserve(n * static_cast<std::size_t>(r.dimension));
+    for (std::size_t v = 0; v < n; ++v) {
+      const auto* values = stateProperty_[static_cast<Vertex>(v)]->as<ob::RealVectorStateSpace::StateType>()->values;
+      r.milestones_rad.insert(r.milestones_rad.end(), values, values + r.dimension);
+    }
+    for (auto [e, end] = boost::edges(g_); e != end; ++e) {
+      r.edges.push_back(static_cast<std::uint32_t>(boost::source(*e, g_)));
+      r.edges.push_back(static_cast<std::uint32_t>(boost::target(*e, g_)));
+      r.edge_costs.push_back(weightProperty_[*e].value());
+    }
+    return r;
+  }
+  /// Rebuilds a snapshot's graph without checking anything again: the vertices, the edges in their
+  /// order (so every vertex's edges come in the order the builder's had them), the components, and
+  /// the nearest-neighbour structure. Called once, after setup(), on an empty roadmap.
+  void load(const PrmRoadmap& r) {
+    std::vector<Vertex> vertices;
+    const std::size_t n = r.milestone_count();
+    vertices.reserve(n);
+    for (std::size_t i = 0; i < n; ++i) {
+      ob::State* s = si_->allocState();
+      auto* values = s->as<ob::RealVectorStateSpace::StateType>()->values;
+      std::copy_n(r.milestones_rad.begin() + static_cast<std::ptrdiff_t>(i * static_cast<std::size_t>(r.dimension)), r.dimension, values);
+      const Vertex m = boost::add_vertex(g_);
+      stateProperty_[m] = s;
+      totalConnectionAttemptsProperty_[m] = 1;  // as addMilestone starts them (only expandRoadmap reads them)
+      successfulConnectionAttemptsProperty_[m] = 0;
+      disjointSets_.make_set(m);
+      vertices.push_back(m);
+    }
+    for (std::size_t e = 0; e < r.edge_count(); ++e) {
+      const Vertex a = vertices[r.edges[2 * e]], b = vertices[r.edges[2 * e + 1]];
+      boost::add_edge(a, b, Graph::edge_property_type(ob::Cost(r.edge_costs[e])), g_);
+      uniteComponents(a, b);
+    }
+    nn_->add(vertices);
+  }
 };
 
 class SeededSimplifier : public og::PathSimplifier {
@@ -163,75 +166,6 @@ class SeededSimplifier : public og::PathSimplifier {
   }
 };
 
-class CallbackValidityChecker : public ob::StateValidityChecker {
- public:
-  CallbackValidityChecker(const ob::SpaceInformationPtr& si, const StateValidityFn& fn, unsigned int dim)
-      : ob::StateValidityChecker(si), fn_(fn), dim_(dim) {}
-  bool isValid(const ob::State* s) const override {
-    return fn_({s->as<ob::RealVectorStateSpace::StateType>()->values, dim_});
-  }
-
- private:
-  const StateValidityFn& fn_;
-  unsigned int dim_;
-};
-
-/// Eq. 43/44: the straight interpolation is free when every one of check_count() equal steps is.
-class BodySizeMotionValidator : public ob::MotionValidator {
- public:
-  BodySizeMotionValidator(const ob::SpaceInformationPtr& si, const PlanningSpace& space, double fraction)
-      : ob::MotionValidator(si), space_(space), fraction_(fraction) {}
-
-  bool checkMotion(const ob::State* s1, const ob::State* s2) const override {
-    std::pair<ob::State*, double> unused{nullptr, 0.0};
-    return check(s1, s2, unused, false);
-  }
-  bool checkMotion(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last_valid) const override {
-    return check(s1, s2, last_valid, true);
-  }
-
- private:
-  // The checks in bisection order (the end, then the midpoints of ever finer halves, as OMPL's
-  // DiscreteMotionValidator does): a blocked motion is found after few checks; a free one costs
-  // the same `steps` checks in any order.
-  bool check(const ob::State* s1, const ob::State* s2, std::pair<ob::State*, double>& last_valid, bool want_last_valid) const {
-    const unsigned int n = static_cast<unsigned int>(space_.dimension());
-    const int steps = space_.check_count({s1->as<ob::RealVectorStateSpace::StateType>()->values, n},
-                                         {s2->as<ob::RealVectorStateSpace::StateType>()->values, n}, fraction_);
-    ob::State* work = si_->allocState();
-    auto valid_at = [&](int i) {
-      si_->getStateSpace()->interpolate(s1, s2, static_cast<double>(i) / steps, work);
-      return si_->isValid(work);
-    };
-    bool ok = valid_at(steps);
-    std::deque<std::pair<int, int>> halves;  // open intervals (lo, hi) of unchecked steps
-    if (ok && steps > 1) halves.emplace_back(0, steps);
-    while (ok && !halves.empty()) {
-      const auto [lo, hi] = halves.front();
-      halves.pop_front();
-      const int mid = (lo + hi) / 2;
-      ok = valid_at(mid);
-      if (mid - lo > 1) halves.emplace_back(lo, mid);
-      if (hi - mid > 1) halves.emplace_back(mid, hi);
-    }
-    if (!ok && want_last_valid) {
-      // The last free state before the first blocked one (for planners that extend to it).
-      int first_blocked = steps;
-      for (int i = 1; i <= steps; ++i)
-        if (!valid_at(i)) {
-          first_blocked = i;
-          break;
-        }
-      last_valid.second = static_cast<double>(first_blocked - 1) / steps;
-      if (last_valid.first != nullptr) si_->getStateSpace()->interpolate(s1, s2, last_valid.second, last_valid.first);
-    }
-    si_->freeState(work);
-    if (ok) ++valid_; else ++invalid_;
-    return ok;
-  }
-  const PlanningSpace& space_;
-  double fraction_;
-};
 
 std::string format_values(std::span<const double> q) {
   std::ostringstream out;
@@ -335,14 +269,15 @@ struct MotionPlanner::Impl {
     return true;
   }
 
-  void ensure_prm() {
+  /// The PRM planner; with `build`, its initial roadmap too (false: a stored one is loaded next).
+  void ensure_prm(bool build = true) {
     if (prm) return;
     // Stream 1 << 40 onwards: the PRM's own generator, apart from the samplers' streams.
     prm = std::make_shared<RoadmapPrm>(si, seed_for(std::uint64_t{1} << 40));
     prm_pdef = std::make_shared<ob::ProblemDefinition>(si);
     prm->setProblemDefinition(prm_pdef);
     prm->setup();
-    grow(settings.prm_initial_samples, std::numeric_limits<double>::infinity());
+    if (build) grow(settings.prm_initial_samples, std::numeric_limits<double>::infinity());
   }
   /// Adds up to `milestones` milestones (fewer when the time bound or 100 x as many termination
   /// checks come first: a nearly closed space).
@@ -409,6 +344,29 @@ void MotionPlanner::grow_roadmap(int milestones) {
   if (impl_->settings.kind != PlannerKind::Prm) return;
   impl_->ensure_prm();
   impl_->grow(milestones, std::numeric_limits<double>::infinity());
+}
+
+std::size_t PrmRoadmap::bytes() const {
+  return sizeof(PrmRoadmap) + milestones_rad.capacity() * sizeof(double) + edges.capacity() * sizeof(std::uint32_t) +
+         edge_costs.capacity() * sizeof(double);
+}
+
+PrmRoadmap MotionPlanner::roadmap() const { return impl_->prm ? impl_->prm->snapshot() : PrmRoadmap{}; }
+
+void MotionPlanner::load_roadmap(const PrmRoadmap& roadmap) {
+  Impl& m = *impl_;
+  if (m.settings.kind != PlannerKind::Prm) throw std::invalid_argument("motion planner: only a PRM planner loads a roadmap");
+  if (m.prm) throw std::invalid_argument("motion planner: the PRM roadmap of chain '" + m.space.chain_name + "' is already built");
+  if (roadmap.dimension != m.space.dimension() ||
+      roadmap.milestones_rad.size() != roadmap.milestone_count() * static_cast<std::size_t>(std::max(roadmap.dimension, 1)) ||
+      roadmap.edges.size() != 2 * roadmap.edge_count())
+    throw std::invalid_argument("motion planner: a roadmap of dimension " + std::to_string(roadmap.dimension) + " does not fit chain '" +
+                                m.space.chain_name + "' (" + std::to_string(m.space.dimension()) + " DoF)");
+  for (std::uint32_t v : roadmap.edges)
+    if (v >= roadmap.milestone_count()) throw std::invalid_argument("motion planner: a roadmap edge names milestone " + std::to_string(v) + " of " +
+                                                                    std::to_string(roadmap.milestone_count()));
+  m.ensure_prm(false);
+  m.prm->load(roadmap);
 }
 
 std::size_t MotionPlanner::roadmap_vertices() const { return impl_->prm ? boost::num_vertices(impl_->prm->getRoadmap()) : 0; }

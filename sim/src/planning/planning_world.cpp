@@ -1,6 +1,8 @@
 #include "veritas/sim/planning_world.hpp"
 
 #include <algorithm>
+#include <type_traits>
+#include <variant>
 
 namespace veritas::sim {
 
@@ -51,6 +53,69 @@ std::vector<CollisionPair> PlanningWorld::chain_collisions(const IkChain& chain,
 StateValidityFn PlanningWorld::validity(const PlanningSpace& space, const IkChain& chain, const Configuration& base,
                                         std::vector<std::pair<int, int>> allowed) {
   return world_validity(skeleton_, space, chain, *body_, *world_, base, std::move(allowed));
+}
+
+namespace {
+
+void add_pose(RoadmapKey& key, const Pose3& pose) {
+  const Mat3 r = pose.rotation();
+  key.add_numbers(std::span<const double>(pose.translation().data(), 3)).add_numbers(std::span<const double>(r.data(), 9));
+}
+
+void add_vec(RoadmapKey& key, const Vec3& v) { key.add_numbers(std::span<const double>(v.data(), 3)); }
+
+}  // namespace
+
+RoadmapKey PlanningWorld::roadmap_key(const PlanningSpace& space, const Configuration& base,
+                                      const std::vector<std::pair<int, int>>& allowed) const {
+  RoadmapKey key;
+  key.add_text("scene");
+  for (const ObjectDescription& o : scene_->description().objects) {
+    key.add_text(o.name).add_integer(static_cast<int>(o.kind)).add_integer(static_cast<std::int64_t>(o.shape.index()));
+    std::visit(
+        [&key](const auto& shape) {
+          using S = std::decay_t<decltype(shape)>;
+          if constexpr (std::is_same_v<S, BoxShape>) add_vec(key, shape.size_m);
+          else if constexpr (std::is_same_v<S, SphereShape>) key.add_number(shape.radius_m);
+          else if constexpr (std::is_same_v<S, MeshShape>) add_vec(key.add_text(shape.asset_path), shape.scale);
+          else key.add_number(shape.radius_m).add_number(shape.length_m);  // capsule, cylinder
+        },
+        o.shape);
+    add_pose(key, scene_->object_pose(o.name));  // where it is now: a door opened, a drawer pulled
+  }
+  const CollisionParameters& c = world_->collision;
+  key.add_text("collision");
+  for (bool flag : {c.avoidance.enabled, c.avoidance.static_objects, c.avoidance.moveable, c.avoidance.self, c.groups.moveable_static,
+                    c.groups.moveable_moveable, c.groups.moveable_floor, c.groups.avatar_self, c.groups.avatar_static,
+                    c.groups.avatar_moveable, c.groups.avatar_floor})
+    key.add_integer(flag ? 1 : 0);
+  key.add_text("skeleton");
+  for (const Bone& b : skeleton_.bones) {
+    key.add_text(b.name).add_integer(static_cast<int>(b.group)).add_integer(b.parent_joint).add_integer(static_cast<int>(b.shape.kind));
+    add_vec(key, b.shape.box_size_m);
+    key.add_number(b.shape.radius_m).add_number(b.shape.length_m);
+    add_pose(key, b.shape_pose);
+  }
+  for (const Joint& j : skeleton_.joints) {
+    key.add_text(j.name).add_integer(j.parent_bone).add_integer(j.child_bone).add_integer(j.first_dof);
+    add_vec(key, j.offset_m);
+    for (const Dof& d : j.dofs) {
+      add_vec(key, d.axis);
+      key.add_number(d.min_rad).add_number(d.max_rad);
+    }
+  }
+  // The avatar where the chain's motion leaves it: its root and every DoF the chain does not move.
+  key.add_text("base");
+  add_vec(key, base.root_position_m);
+  key.add_number(base.root_orientation.w()).add_number(base.root_orientation.x()).add_number(base.root_orientation.y()).add_number(base.root_orientation.z());
+  std::vector<double> others = base.dof_angles_rad;
+  for (int d : space.skeleton_dofs) others[static_cast<std::size_t>(d)] = 0.0;  // set by every query
+  key.add_numbers(others);
+  key.add_text("allowed");
+  std::vector<std::pair<int, int>> pairs = allowed;
+  std::sort(pairs.begin(), pairs.end());
+  for (const auto& [a, b] : pairs) key.add_integer(a).add_integer(b);
+  return key;
 }
 
 int PlanningWorld::bone_of_owner(int owner) const {

@@ -4,6 +4,8 @@
 target_sources(veritas_sim PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/planning/motion_planner.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/planning/planning_world.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/planning/roadmap_store.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/planning/ompl_harness.cpp
 )
 find_package(ompl REQUIRED CONFIG)
 # Only OMPL's own include directory: OMPL_INCLUDE_DIRS also lists /usr/include, which as a system

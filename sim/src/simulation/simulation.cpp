@@ -674,6 +674,9 @@ struct Simulation::State : TaskEnvironment {
     settings.kind = *setup.params.planner;
     settings.seed = rng.next();
     MotionPlanner planner(space, planning->validity(space, chain, from, allowed), settings);
+    if (settings.kind == PlannerKind::Prm)  // this scene state's, user's and chain's roadmap, shared by the process's runs
+      planner.load_roadmap(*shared_prm_roadmap(RoadmapStore::process(), planning->roadmap_key(space, from, allowed), space,
+                                               planning->validity(space, chain, from, allowed), settings));
     const std::vector<double> a = chain_values(space, from), b = chain_values(space, to);
     const PlanResult r = planner.plan(a, b, poi_set);
     if (!r.solved()) {

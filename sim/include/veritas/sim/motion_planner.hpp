@@ -121,6 +121,21 @@ struct PlanResult {
   bool solved() const { return status == Status::Solved; }
 };
 
+/// A PRM roadmap as plain data: milestones (chain DoFs, radians) and the free edges between them,
+/// in the order they were added, so that a planner loading it has the same graph and the same
+/// order of every vertex's edges (A*'s ties break alike).
+struct PrmRoadmap {
+  int dimension = 0;
+  std::vector<double> milestones_rad;  ///< `dimension` values per milestone
+  std::vector<std::uint32_t> edges;    ///< two milestone indices per edge
+  std::vector<double> edge_costs;      ///< per edge: its Eq. 40 length (the PRM's edge weight)
+
+  std::size_t milestone_count() const { return dimension > 0 ? milestones_rad.size() / static_cast<std::size_t>(dimension) : 0; }
+  std::size_t edge_count() const { return edge_costs.size(); }
+  /// Memory the data takes (what the store's bound is about).
+  std::size_t bytes() const;
+};
+
 class MotionPlanner {
  public:
   MotionPlanner(PlanningSpace space, StateValidityFn validity, MotionPlannerSettings settings = {});
@@ -140,6 +155,13 @@ class MotionPlanner {
   /// PRM: builds the initial roadmap if not yet built, then adds `milestones` more (free samples,
   /// connected to their neighbours). No-op for the tree planners.
   void grow_roadmap(int milestones);
+  /// PRM: the roadmap as it is now (its milestones and edges in the order they were added); empty
+  /// for the tree planners or before the roadmap is built.
+  PrmRoadmap roadmap() const;
+  /// PRM: start from `roadmap` (a copy: later queries add to this planner's graph only) instead of
+  /// building the initial one. Throws when this planner is not PRM, already has a roadmap, or the
+  /// roadmap's dimension or an index does not fit the space.
+  void load_roadmap(const PrmRoadmap& roadmap);
   /// PRM: milestones (vertices) and edges of the stored roadmap; 0 for the tree planners.
   std::size_t roadmap_vertices() const;
   std::size_t roadmap_edges() const;

@@ -10,6 +10,7 @@
 #include "veritas/sim/ik_chain.hpp"
 #include "veritas/sim/motion_planner.hpp"
 #include "veritas/sim/physics_world.hpp"
+#include "veritas/sim/roadmap_store.hpp"
 #include "veritas/sim/scene.hpp"
 #include "veritas/sim/skeleton.hpp"
 
@@ -38,6 +39,13 @@ class PlanningWorld {
   /// pairs in `allowed` (each sorted: first < second) are contacts the motion may make.
   StateValidityFn validity(const PlanningSpace& space, const IkChain& chain, const Configuration& base,
                            std::vector<std::pair<int, int>> allowed);
+
+  /// The planning-world part of a PRM roadmap's key (roadmap_store.hpp) for the chain's motions
+  /// from `base` with `allowed` contacts: every scene object's shape and where it is now (call after
+  /// sync), params.collision's groups and avoidance switches, the skeleton's bodies, joints and
+  /// ranges of motion, `base`'s root and its DoFs outside the chain, and the allowed pairs. What the
+  /// validity of this copy depends on, so equal keys mean equal f_free.
+  RoadmapKey roadmap_key(const PlanningSpace& space, const Configuration& base, const std::vector<std::pair<int, int>>& allowed) const;
 
   /// Owner ids as the run's world has them (the same numbering: bones from the HumanoidBody's
   /// base, objects from Scene::kOwnerBase).
