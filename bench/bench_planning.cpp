@@ -3,12 +3,21 @@
 // forward past a box that blocks the straight swing), and the PRM roadmap's construction. Each
 // iteration plans with another seed, so the figures are over the planners' random choices; every
 // search ends by finding its path (the bounds are far above what any seed needs).
+//
+// `--ompl-harness=PREFIX` (with `--ompl-harness-runs=N`, default 20, and `--ompl-harness-time=S`,
+// default 5 s a run) first runs OMPL's own benchmark harness on the examples' reaches
+// (bench_reach_scenes.cpp), writing PREFIX-<example>.log for ompl_benchmark_statistics.py, then the
+// Google benchmarks as usual: both in one run of bench_planning.
 #include "arm_box_scene.hpp"
+#include "example_reaches.hpp"
 
 #include <benchmark/benchmark.h>
 
 #include <algorithm>
+#include <cstdio>
 #include <stdexcept>
+#include <string>
+#include <string_view>
 #include <vector>
 
 using namespace veritas::sim;
@@ -85,4 +94,30 @@ BENCHMARK(BM_PrmRoadmap)->Arg(300)->Arg(1000)->Unit(benchmark::kMillisecond);
 
 }  // namespace
 
-BENCHMARK_MAIN();
+int main(int argc, char** argv) {
+  // Our flags out of argv before Google Benchmark sees it (it rejects flags it does not know).
+  std::string harness_prefix;
+  int harness_runs = 20;
+  double harness_time_s = 5.0;
+  std::vector<char*> rest{argv[0]};
+  for (int i = 1; i < argc; ++i) {
+    const std::string_view a = argv[i];
+    auto value = [&a](std::string_view flag) { return std::string(a.substr(flag.size())); };
+    try {
+      if (a.starts_with("--ompl-harness=")) harness_prefix = value("--ompl-harness=");
+      else if (a.starts_with("--ompl-harness-runs=")) harness_runs = std::stoi(value("--ompl-harness-runs="));
+      else if (a.starts_with("--ompl-harness-time=")) harness_time_s = std::stod(value("--ompl-harness-time="));
+      else rest.push_back(argv[i]);
+    } catch (const std::exception&) {
+      std::fprintf(stderr, "bench_planning: bad value in %s\n", argv[i]);
+      return 2;
+    }
+  }
+  if (!harness_prefix.empty() && veritas::bench::run_example_ompl_harness(harness_prefix, harness_runs, harness_time_s) != 0) return 1;
+  int rest_argc = static_cast<int>(rest.size());
+  benchmark::Initialize(&rest_argc, rest.data());
+  if (benchmark::ReportUnrecognizedArguments(rest_argc, rest.data())) return 1;
+  benchmark::RunSpecifiedBenchmarks();
+  benchmark::Shutdown();
+  return 0;
+}

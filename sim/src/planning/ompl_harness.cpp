@@ -8,6 +8,7 @@
 #include <ompl/geometric/planners/rrt/RRT.h>
 #include <ompl/geometric/planners/rrt/RRTConnect.h>
 #include <ompl/tools/benchmark/Benchmark.h>
+#include <ompl/util/Console.h>
 
 #include <algorithm>
 #include <memory>
@@ -46,6 +47,7 @@ OmplHarnessResult run_ompl_harness(const PlanningSpace& space, const StateValidi
     throw std::invalid_argument("ompl harness: start and goal need " + std::to_string(dim) + " values (chain '" + space.chain_name + "')");
   if (!validity) throw std::invalid_argument("ompl harness: no state validity callback");
 
+  ompl::msg::setLogLevel(ompl::msg::LOG_WARN);  // the harness's per-planner INFO lines
   auto state_space = std::make_shared<ChainStateSpace>(space);
   std::uint64_t streams = 0;
   const std::uint64_t seed = options.seed;
