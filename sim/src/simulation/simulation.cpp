@@ -143,7 +143,9 @@ MotionPlannerSettings SimulationParameters::default_run_planning() {
   // machine (motion_planner.hpp); the time bound only guards against a slow machine.
   s.max_iterations = 20000;
   s.time_limit_s = 10.0;
-  s.prm_initial_samples = 200;  // per reach: the roadmap is the run's, not shared across runs yet
+  // Built once per process and situation and shared by its runs (roadmap_store.hpp). 50-400 answer
+  // 97.5-100 % of the examples' queries alike (docs/planning.md), so more only costs more to build.
+  s.prm_initial_samples = 200;
   // Shortcuts without B-spline smoothing: with ODE queries smoothing costs 85-96 ms a reach against
   // 12 ms (docs/planning.md), and the Motion Manager's bell-shaped progress already smooths the motion.
   s.smooth = false;

@@ -15,10 +15,11 @@
 //   (MotionPlanner::load_roadmap): what a query adds (its start and goal, milestones grown when they
 //   are not connected) stays in that run, so no run's result depends on which runs came before.
 //   The queries draw from the run's seed (growth, shortcuts), so repetitions can still differ.
-// - Memory: least recently used roadmaps are dropped beyond `capacity` (default 8). A 7-DoF arm's
-//   1000-milestone roadmap with its ~10000 edges is about 0.25 MB here (PrmRoadmap::bytes), so 8
-//   cost about 2 MB; 8 covers the distinct reach situations of a scenario (the examples have 1-3 per
-//   chain) for a couple of users whose runs interleave on one worker. A study runs a user's
+// - Memory: least recently used roadmaps are dropped beyond `capacity` (default 8). The runs'
+//   200-milestone roadmap of the 11-DoF right_arm_index chain (~1900 edges) is about 50 kB
+//   (PrmRoadmap::bytes), a 1000-milestone one with ~10000 edges about 0.25 MB, so 8 cost at most
+//   2 MB. 8 covers the distinct reach situations of a scenario (the examples have 1-3 per chain)
+//   for a couple of users whose runs interleave on one worker. A study runs a user's
 //   repetitions one after another, so it needs only that user's reaches.
 // - Threads: runs execute one at a time per process (veritas-worker, veritas-sim study), but the
 //   store is guarded by a mutex anyway; a roadmap is built under it (a second run wanting the same
