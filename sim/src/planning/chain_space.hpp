@@ -28,7 +28,6 @@ inline std::uint_fast32_t derive_seed(std::uint64_t seed, std::uint64_t stream) 
   return static_cast<std::uint_fast32_t>(z & 0xFFFFFFFFu);
 }
 
-
 /// The chain's space with Eq. 40 as its metric.
 class ChainStateSpace : public ob::RealVectorStateSpace {
  public:
