@@ -18,8 +18,8 @@
 // - Memory: least recently used roadmaps are dropped beyond `capacity` (default 8). The runs'
 //   200-milestone roadmap of the 11-DoF right_arm_index chain (~1900 edges) is about 50 kB
 //   (PrmRoadmap::bytes), a 1000-milestone one with ~10000 edges about 0.25 MB, so 8 cost at most
-//   2 MB. 8 covers the distinct reach situations of a scenario (the examples have 1-3 per chain)
-//   for a couple of users whose runs interleave on one worker. A study runs a user's
+//   2 MB. 8 covers the distinct reach situations of a scenario (each bundled example has one reach
+//   action) for a few users whose runs interleave on one worker. A study runs a user's
 //   repetitions one after another, so it needs only that user's reaches.
 // - Threads: runs execute one at a time per process (veritas-worker, veritas-sim study), but the
 //   store is guarded by a mutex anyway; a roadmap is built under it (a second run wanting the same
