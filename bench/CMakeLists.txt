@@ -48,8 +48,10 @@ target_include_directories(bench_planning PRIVATE ${PROJECT_SOURCE_DIR}/tests/un
 target_link_libraries(bench_planning PRIVATE veritas::api veritas::sim benchmark::benchmark)
 if(VERITAS_BUILD_TESTS)
   # RRT's and PRM's fixed 20 seeds take about a minute: the short run takes RRT-Connect and the
-  # kept-roadmap PRM query only (the unit tests plan with every planner), the gait cases and one grasp search.
+  # kept-roadmap PRM query only (the unit tests plan with every planner), the gait cases and one grasp search,
+  # after one run per planner of OMPL's harness on the examples' reaches (1 s limit each).
   add_test(NAME bench_planning_runs COMMAND bench_planning --benchmark_min_time=0.01
+           --ompl-harness=${CMAKE_CURRENT_BINARY_DIR}/bench_planning_harness --ompl-harness-runs=1 --ompl-harness-time=1
            "--benchmark_filter=BM_Query/rrt_connect|BM_PrmReusedRoadmapQuery|Gait|FloorGraph|BM_GraspSearch/power_only")
 endif()
 
