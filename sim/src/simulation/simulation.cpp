@@ -145,7 +145,9 @@ MotionPlannerSettings SimulationParameters::default_run_planning() {
   // machine (motion_planner.hpp); the time bound only guards against a slow machine.
   s.max_iterations = 20000;
   s.time_limit_s = 10.0;
-  s.prm_initial_samples = 200;  // per reach: the roadmap is the run's, not shared across runs yet
+  // Built once per process and situation and shared by its runs (roadmap_store.hpp). 50-400 answer
+  // 97.5-100 % of the examples' queries alike (docs/planning.md), so more only costs more to build.
+  s.prm_initial_samples = 200;
   // Shortcuts without B-spline smoothing: with ODE queries smoothing costs 85-96 ms a reach against
   // 12 ms (docs/planning.md), and the Motion Manager's bell-shaped progress already smooths the motion.
   s.smooth = false;
@@ -681,6 +683,9 @@ struct Simulation::State : TaskEnvironment {
     settings.kind = *setup.params.planner;
     settings.seed = rng.next();
     MotionPlanner planner(space, planning->validity(space, chain, from, allowed), settings);
+    if (settings.kind == PlannerKind::Prm)  // this scene state's, user's and chain's roadmap, shared by the process's runs
+      planner.load_roadmap(*shared_prm_roadmap(RoadmapStore::process(), planning->roadmap_key(space, from, allowed), space,
+                                               planning->validity(space, chain, from, allowed), settings));
     const std::vector<double> a = chain_values(space, from), b = chain_values(space, to);
     const PlanResult r = planner.plan(a, b, poi_set);
     if (!r.solved()) {
