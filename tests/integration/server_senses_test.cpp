@@ -6,9 +6,12 @@
 #include <opencv2/core.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
+#include <map>
+#include <vector>
 
 using namespace veritas::itest;
 using nlohmann::json;
@@ -204,4 +207,59 @@ TEST_F(ServerSenses, TheHearingFilterRefusesBadInputsWithTheirStatusAndPointer) 
   EXPECT_TRUE(has_pointer(r.json(), "/headers/X-Hearing-Profile/audiogram_db_hl/left/1000")) << r.body;
   r = c.request("POST", "/api/v1/hearing/filter?profile=elderly", sine_wav(1000.0, 13.0), {}, "audio/wav");  // 1.1 MB
   EXPECT_EQ(r.status, 413u) << r.body.substr(0, 300);
+}
+
+TEST_F(ServerSenses, AJobWithVisionStoresStreamsAndServesEachEyesFilteredFrames) {
+  HttpClient c = server.client();
+  json spec = small_example("workplace-drawer-above", 1);
+  spec["user_models"] = json::array({"preset:fully-capable", "preset:protanopia"});
+  spec["params"]["vision"] = {{"frames_every_s", 1.0}, {"width", 80}, {"height", 60}, {"eyes", "both"}};
+  const HttpReply submitted = c.post("/api/v1/jobs", spec.dump());
+  ASSERT_EQ(submitted.status, 202u) << submitted.body;
+  const std::string id = submitted.json().at("id");
+  StreamClient stream(server.port(), id, ServerProcess::kAliceKey);
+  const std::vector<json> messages = stream.read_all();
+  const json job = wait_for_job(c, id);
+  ASSERT_EQ(job["status"], "succeeded") << job.dump();
+
+  std::map<int, std::vector<json>> streamed;  // by run
+  for (const json& m : messages)
+    if (m["type"] == "frame") streamed[m["run"].get<int>()].push_back(m);
+  std::map<int, cv::Mat> first_left;
+  for (int run : {0, 1}) {
+    SCOPED_TRACE(run);
+    const HttpReply listed = c.get("/api/v1/jobs/" + id + "/runs/" + std::to_string(run) + "/frames");
+    ASSERT_EQ(listed.status, 200u) << listed.body;
+    const json frames = listed.json();
+    // A frame per eye at t = 0, 1, 2, 3 and 4 s of the run's 4.0 s.
+    ASSERT_EQ(frames.size(), 10u) << frames.dump();
+    int left = 0, right = 0;
+    for (const json& f : frames) {
+      left += f["eye"] == "left";
+      right += f["eye"] == "right";
+      EXPECT_EQ(f["width"], 80);
+      EXPECT_EQ(f["height"], 60);
+      EXPECT_EQ(f["filtered"], true);
+    }
+    EXPECT_EQ(left, 5);
+    EXPECT_EQ(right, 5);
+    // Each went out on the stream as a frame message pointing at what the list serves.
+    ASSERT_EQ(streamed[run].size(), frames.size());
+    for (std::size_t i = 0; i < frames.size(); ++i) {
+      EXPECT_TRUE(std::any_of(streamed[run].begin(), streamed[run].end(), [&](const json& m) { return m["frame_id"] == frames[i]["id"] && m["url"] == frames[i]["url"]; }))
+          << frames[i].dump();
+    }
+    const HttpReply png = c.get(frames[0]["url"].get<std::string>());
+    ASSERT_EQ(png.status, 200u);
+    EXPECT_EQ(png.header("content-type"), "image/png");
+    first_left[run] = decode(png.body);
+    ASSERT_EQ(first_left[run].cols, 80);
+    EXPECT_EQ(frames[0]["eye"], "left");
+    EXPECT_EQ(frames[0]["t"], 0.0);
+  }
+  // The protanope saw the same view (same scene, same start) through other eyes.
+  EXPECT_GT(cv::norm(first_left[0], first_left[1], cv::NORM_INF), 10.0);
+  // A frame of another tenant's job is not found.
+  HttpClient bob = server.client(ServerProcess::kBobKey);
+  EXPECT_EQ(bob.get("/api/v1/frames/" + id + "-r0-f0").status, 404u);
 }
