@@ -129,8 +129,8 @@ int run_command(const Args& args) {
   std::unique_ptr<sim::EyeRenderer> renderer;
   std::optional<sim::EyeFrameRecorder> recorder;
   int recorder_run = -1, frames_written = 0;
+  if ((study.frames && !out_dir.empty()) || sim::needs_eye_views(study.scenario)) renderer = std::make_unique<sim::EyeRenderer>();
   if (study.frames && !out_dir.empty()) {
-    renderer = std::make_unique<sim::EyeRenderer>();
     fs::create_directories(fs::path(out_dir) / "frames");
     record_frames = [&](int user, int rep, const sim::Simulation& simulation) {
       const int run = user * study.repetitions + rep;
@@ -162,7 +162,7 @@ int run_command(const Args& args) {
                  "##############################", kWidth - filled, "", done, total, study.users[static_cast<std::size_t>(user)].name.c_str(),
                  rep + 1, r.succeeded ? "succeeded" : r.end_reason.c_str(), r.duration_s, wall > 0 ? simulated_s / wall : 0.0, tty ? "" : "\n");
     std::fflush(stderr);
-  }, record_frames);
+  }, record_frames, renderer.get());
   if (tty) std::fputs("\n", stderr);
   std::vector<const sim::Skeleton*> skeletons;
   for (const sim::StudyUser& u : study.users) skeletons.push_back(&u.skeleton);

@@ -160,6 +160,10 @@ json run_document(const sim::StudyResult& study, const sim::Skeleton& skeleton, 
   for (const sim::PlannedGrasp& g : r.grasps)
     grasps.push_back({{"object", g.object}, {"poi", g.poi}, {"configuration", g.configuration}, {"finger_contacts", g.finger_contacts},
                       {"palm_distance_m", g.palm_distance_m}, {"score", g.score}});
+  json visibility = json::array();
+  for (const sim::TargetSeen& v : r.visibility)
+    visibility.push_back({{"object", v.object}, {"t", v.t_s}, {"eye", v.eye == sim::Eye::Left ? "left" : "right"}, {"target_pixels", v.target_pixels},
+                          {"visible_share", v.visible_share}, {"michelson_contrast", v.michelson_contrast}});
   return {{"user_model", ur.name},
           {"repetition", repetition},
           {"seed", ur.seeds.at(static_cast<std::size_t>(repetition))},
@@ -173,6 +177,7 @@ json run_document(const sim::StudyResult& study, const sim::Skeleton& skeleton, 
           {"collisions", collisions_to_json(r.collisions)},
           {"planned_motions", r.planned_motions},
           {"grasps", grasps},
+          {"visibility", visibility},
           {"reference_arm", side_name(r.reference_arm)},
           {"placement", placement_to_json(ur.placement, ur.placement_overridden, skeleton)},
           {"tasks", tasks},

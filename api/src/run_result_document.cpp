@@ -194,6 +194,10 @@ json run_result_to_json(const sim::RunResult& r) {
   for (const sim::PlannedGrasp& g : r.grasps)
     grasps.push_back({{"object", g.object}, {"poi", g.poi}, {"configuration", g.configuration}, {"finger_contacts", g.finger_contacts},
                       {"palm_distance_m", real(g.palm_distance_m)}, {"score", real(g.score)}});
+  json visibility = json::array();
+  for (const sim::TargetSeen& v : r.visibility)
+    visibility.push_back({{"object", v.object}, {"t", real(v.t_s)}, {"eye", v.eye == sim::Eye::Left ? "left" : "right"}, {"target_pixels", v.target_pixels},
+                          {"visible_share", real(v.visible_share)}, {"michelson_contrast", real(v.michelson_contrast)}});
   return {{"succeeded", r.succeeded},
           {"end_reason", r.end_reason},
           {"level", r.level},
@@ -211,6 +215,7 @@ json run_result_to_json(const sim::RunResult& r) {
           {"collisions", collisions_json(r.collisions)},
           {"planned_motions", r.planned_motions},
           {"grasps", std::move(grasps)},
+          {"visibility", std::move(visibility)},
           {"notes", r.notes}};
 }
 
@@ -299,6 +304,24 @@ sim::RunResult run_result_from_json(const json& d) {
         s.palm_distance_m = field(g, "palm_distance_m", gi, real_of);
         s.score = field(g, "score", gi, real_of);
         r.grasps.push_back(std::move(s));
+      }
+      return 0;
+    });
+  if (d.contains("visibility"))
+    field(d, "visibility", p, [&](const json& a, const std::string& q) {
+      for (std::size_t i = 0; i < array_of(a, q).size(); ++i) {
+        const json& v = a[i];
+        const std::string vi = pointer_append(q, i);
+        sim::TargetSeen s;
+        s.object = field(v, "object", vi, string_of);
+        s.t_s = field(v, "t", vi, real_of);
+        const std::string eye = field(v, "eye", vi, string_of);
+        if (eye != "left" && eye != "right") fail(pointer_append(vi, "eye"), "must be left or right");
+        s.eye = eye == "left" ? sim::Eye::Left : sim::Eye::Right;
+        s.target_pixels = static_cast<int>(field(v, "target_pixels", vi, [](const json& x, const std::string& w) { return integer_of(x, w, 0, std::numeric_limits<int>::max()); }));
+        s.visible_share = field(v, "visible_share", vi, real_of);
+        s.michelson_contrast = field(v, "michelson_contrast", vi, real_of);
+        r.visibility.push_back(std::move(s));
       }
       return 0;
     });

@@ -96,7 +96,7 @@ constexpr std::array<std::pair<Member, std::string_view>, 16> kMemberKeys = {{
     {kConfiguration, "configuration"}, {kBone, "bone"}, {kObject, "object"}, {kPoi, "poi"}, {kPosition, "position"},
 }};
 
-enum class Unit { Seconds, Count, Metres, Degrees, Dof };
+enum class Unit { Seconds, Count, Metres, Degrees, Dof, Share };
 
 struct ConditionSpec {
   unsigned members = 0;
@@ -121,6 +121,7 @@ ConditionSpec condition_spec(C t) {
     case C::DofValue_LessThan: return {kDofChain | kDofIndex | kValue, Unit::Dof};
     case C::L0_ComparePoseValid:
     case C::L0_ComparePoseInvalid: return {kPose};
+    case C::TargetVisible_GreaterThan: return {kObject | kValue, Unit::Share};
     case C::OnLoadScenario:
     case C::HumanoidIsFree:
     case C::L0_PassAsTrue: break;
@@ -251,6 +252,7 @@ sim::TaskCondition parse_condition(const json& v, const std::string& p, Context&
   if (spec.members & kDofChain) r.string("dof_chain", c.dof_chain, required(kDofChain));
   if (spec.members & kDofIndex) read_dof_index(r, "dof_index", c.dof_index);
   if (spec.members & kState) read_state(r, c.state);
+  if (spec.members & kObject) r.string("object", c.object, required(kObject));
   if (spec.members & kValue) {
     switch (spec.unit) {
       case Unit::Seconds: r.number("value", c.value, {.min = 0.0, .unit = "s"}, true); break;
@@ -263,6 +265,7 @@ sim::TaskCondition parse_condition(const json& v, const std::string& p, Context&
       case Unit::Degrees:
         if (r.number("value", c.value, {.min = 0.0, .unit = "deg (the largest joint angle difference)"}, true)) c.value = sim::deg_to_rad(c.value);
         break;
+      case Unit::Share: r.number("value", c.value, {.min = 0.0, .max = 1.0, .max_exclusive = true, .unit = "(a share of the target's pixels)"}, true); break;
       case Unit::Dof:
         if (r.number("value", c.value, {.unit = "deg for a rotational DoF, m for a translational one"}, true))
           c.value = dof_to_rad(ctx.scene, c.dof_chain, c.dof_index, c.value);
@@ -576,6 +579,7 @@ json condition_json(const sim::TaskCondition& c, const sim::SceneDescription* sc
   if (spec.members & kDofChain) j["dof_chain"] = c.dof_chain;
   if (spec.members & kDofIndex) j["dof_index"] = c.dof_index;
   if (spec.members & kState) j["state"] = sim::task_state_name(c.state);
+  if (spec.members & kObject) j["object"] = c.object;
   if (spec.members & kValue) {
     switch (spec.unit) {
       case Unit::Count:

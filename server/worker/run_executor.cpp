@@ -257,13 +257,17 @@ RunEnd RunExecutor::run(const json& request, int run) {
     throw std::invalid_argument("unknown test hook \"" + hook + "\"");
   }
 
-  sim::Simulation simulation(sim::run_setup(study, user, repetition));
+  // Eye views (frames, target visibility) from the worker's one GL context, made at its first use.
+  const bool renders = study.frames || sim::needs_eye_views(study.scenario);
+  if (renders && !renderer_) renderer_ = std::make_unique<sim::EyeRenderer>();
+  sim::RunSetup setup = sim::run_setup(study, user, repetition);
+  if (renders) setup.eye_views = renderer_.get();
+  sim::Simulation simulation(std::move(setup));
   const std::string run_text = std::to_string(run);
 
   // Eye frames (params.vision): rendered, filtered and sent as they come due.
   std::optional<sim::EyeFrameRecorder> recorder;
   if (study.frames) {
-    if (!renderer_) renderer_ = std::make_unique<sim::EyeRenderer>();
     recorder.emplace(*renderer_, study.scene, skeleton, study.users[static_cast<std::size_t>(user)].vision, *study.frames);
   }
   auto write_frames = [&] {

@@ -105,6 +105,15 @@ void expect_same(const sim::RunResult& a, const sim::RunResult& b) {
     EXPECT_TRUE(same_bits(a.grasps[i].palm_distance_m, b.grasps[i].palm_distance_m));
     EXPECT_TRUE(same_bits(a.grasps[i].score, b.grasps[i].score));
   }
+  ASSERT_EQ(a.visibility.size(), b.visibility.size());
+  for (std::size_t i = 0; i < a.visibility.size(); ++i) {
+    EXPECT_EQ(a.visibility[i].object, b.visibility[i].object);
+    EXPECT_TRUE(same_bits(a.visibility[i].t_s, b.visibility[i].t_s));
+    EXPECT_EQ(a.visibility[i].eye, b.visibility[i].eye);
+    EXPECT_EQ(a.visibility[i].target_pixels, b.visibility[i].target_pixels);
+    EXPECT_TRUE(same_bits(a.visibility[i].visible_share, b.visibility[i].visible_share));
+    EXPECT_TRUE(same_bits(a.visibility[i].michelson_contrast, b.visibility[i].michelson_contrast));
+  }
   EXPECT_EQ(a.notes, b.notes);
 }
 
@@ -222,6 +231,7 @@ TEST(RunResultDocument, OptionalsNonFiniteValuesAndEverySideSurvive) {
   r.planned_motions = 2;
   r.grasps.push_back({"bar", "bar/front", "power", 7, 0.0123456789, 2.25});
   r.grasps.push_back({"cup \"handle\"", "cup/rim", "pinch", 0, 0.0, 0.0});
+  r.visibility.push_back({"handle", 1.25, sim::Eye::Right, 314, 0.3333333333333333, 0.125});
   r.notes = {"note"};
   for (sim::Side side : {sim::Side::Center, sim::Side::Left, sim::Side::Right}) {
     r.reference_arm = side;

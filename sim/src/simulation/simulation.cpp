@@ -1,6 +1,9 @@
 #include "veritas/sim/simulation.hpp"
 
 #include "veritas/sim/avatar_capsule.hpp"
+#include "veritas/sim/eye_camera.hpp"
+#include "veritas/sim/eye_scene.hpp"
+#include "veritas/sim/eye_view.hpp"
 #include "veritas/sim/floor_graph.hpp"
 #include "veritas/sim/forward_kinematics.hpp"
 #include "veritas/sim/gait_planner.hpp"
@@ -16,6 +19,9 @@
 #include "veritas/sim/scene.hpp"
 #include "veritas/sim/scene_grasp.hpp"
 #include "veritas/sim/scene_validation.hpp"
+#include "veritas/sim/study.hpp"
+#include "veritas/sim/target_visibility.hpp"
+#include "veritas/sim/vision_filter.hpp"
 #include "veritas/sim/walk_pose.hpp"
 
 #include <algorithm>
@@ -39,6 +45,12 @@ constexpr int kMaxPathKeys = 60;
 /// A reach motion is over when the effectors are this close to their targets (the tasks' own
 /// tolerance, 1 cm by default, then decides success).
 constexpr double kReachPrecision_m = 0.002;
+// Target visibility: views 160 x 120 spanning 120 deg horizontally (a pinhole view cannot span the
+// whole field; 120 deg holds the central field to 60 deg off the line of sight, within the normal
+// field's nasal limit, Spector 1990), measured at most every 0.1 s of simulated time (estimate:
+// shorter than a fixation, 200-300 ms).
+constexpr EyeViewSize kVisibilityView{160, 120, 120.0};
+constexpr double kVisibilityEvery_s = 0.1;
 /// Level-1 timing (motion_timing.hpp): a motion is judged at samples this far apart, 8 to 100 of them.
 constexpr double kTimingInterval_s = 0.08;
 constexpr int kMinTimingIntervals = 8;
@@ -268,6 +280,16 @@ std::vector<SimulationError> simulation_errors(const RunSetup& setup) {
         if (c.type == C::DistanceAverage_EndEffectorsFromPoiSet_GreaterThan || c.type == C::DistanceAverage_EndEffectorsFromPoiSet_LessThan)
           check_chain_and_set(cf, c.ik_chain, c.poi_set);
         if (c.type == C::DofValue_GreaterThan || c.type == C::DofValue_LessThan) check_dof(cf, c.dof_chain, c.dof_index, nullptr);
+        if (c.type == C::TargetVisible_GreaterThan) {
+          if (find_object(c.object) == nullptr)
+            errors.emplace_back(cf + "/object", "\"" + c.object + "\" is not an object of the scene (objects: " +
+                                                    list(scene.objects, [](const ObjectDescription& d) { return d.name; }) + ")");
+          try {
+            (void)EyeGeometry::of(skel);
+          } catch (const std::invalid_argument& e) {
+            errors.emplace_back(cf, e.what());
+          }
+        }
       }
       for (std::size_t k = 0; k < rule.results.size(); ++k) {
         const TaskResult& x = rule.results[k];
@@ -418,6 +440,10 @@ struct Simulation::State : TaskEnvironment {
   std::array<std::unique_ptr<GraspPlanner>, 2> grasp_planners;  // left, right
   std::string grasp_failed;
   std::vector<PlannedGrasp> grasps;
+  /// Target visibility (TargetVisible_GreaterThan): the scene tessellated for the eye views (at
+  /// the first measure) and the last measure per target.
+  std::optional<EyeScene> eye_scene;
+  std::map<std::string, TargetSeen> seen;
   std::vector<ExternalLoad> level1_loads;      // this step's, reused
   // add_chain_loads' scratch (it runs every step of a level-1 push or pull).
   mutable std::vector<MinMaxTerm> minmax_terms;
@@ -815,6 +841,40 @@ struct Simulation::State : TaskEnvironment {
   }
 
   std::string grasp_failure() override { return grasp_failed; }
+
+  std::array<LineOfSight, 2> sights() const {
+    const EyeGeometry eyes = EyeGeometry::of(skeleton);
+    return {line_of_sight(skeleton, eyes, current, Eye::Left, eye_angles[0]), line_of_sight(skeleton, eyes, current, Eye::Right, eye_angles[1])};
+  }
+
+  /// Both eyes' views of the scene as it is now, through the user's vision; the eye that sees more
+  /// of the target counts (either eye seeing it is seeing it). Measured at most every
+  /// kVisibilityEvery_s of simulated time per target.
+  std::optional<double> target_visible_share(const std::string& object) override {
+    if (setup.eye_views == nullptr) return std::nullopt;
+    const double t = now();
+    if (const auto it = seen.find(object); it != seen.end() && t - it->second.t_s < kVisibilityEvery_s - 1e-9) return it->second.visible_share;
+    if (!eye_scene) eye_scene = build_eye_scene(setup.scene, &skeleton);
+    std::vector<Pose3> poses;
+    int target = -1;
+    for (std::size_t i = 0; i < setup.scene.objects.size(); ++i) {
+      poses.push_back(scene->object_pose(setup.scene.objects[i].name));
+      if (setup.scene.objects[i].name == object) target = static_cast<int>(i);
+    }
+    TargetSeen best{object, t, Eye::Left, 0, 0.0, 0.0};
+    const std::array<LineOfSight, 2> lines = sights();
+    for (Eye eye : {Eye::Left, Eye::Right}) {
+      const EyeCamera camera = eye_camera(lines[static_cast<std::size_t>(eye)], kVisibilityView);
+      const EyeView view = setup.eye_views->render(camera, *eye_scene, poses, &current);
+      const cv::Mat filtered = filter_vision(view.bgr, setup.vision, VisionView{camera.horizontal_fov_deg});
+      const TargetVisibility v = measure_target_visibility(view, target, filtered, setup.vision);
+      if (eye == Eye::Left || v.visible_share > best.visible_share ||
+          (v.visible_share == best.visible_share && v.michelson_contrast > best.michelson_contrast))
+        best = {object, t, eye, v.target_pixels, v.visible_share, v.michelson_contrast};
+    }
+    seen[object] = best;
+    return best.visible_share;
+  }
 
   /// A planned grasp (ApplyPose with a hand, an object and a PoI set, no pose): the Grasp Module
   /// searches the grip at the set's first PoI from the posture the reach left, and the arm and the
@@ -1501,6 +1561,7 @@ struct Simulation::State : TaskEnvironment {
     r.collisions = collisions;
     r.planned_motions = planned_motions;
     r.grasps = grasps;
+    for (const auto& [name, s] : seen) r.visibility.push_back(s);
     if (level >= 1 && !planning)
       r.notes.push_back(setup.params.planner ? "collision avoidance is off (params.collision.avoidance.enabled): reaches go straight between IK key postures"
                                              : "params.planner is none: reaches go straight between IK key postures");
@@ -1516,6 +1577,8 @@ struct Simulation::State : TaskEnvironment {
 Simulation::Simulation(RunSetup setup) {
   const std::vector<SimulationError> errors = simulation_errors(setup);
   if (!errors.empty()) throw errors.front();
+  if (setup.eye_views == nullptr && needs_eye_views(setup.scenario))
+    throw SimulationError("/scenario", "TargetVisible_GreaterThan measures the rendered eye views, and this run has no renderer (veritas-worker and veritas-sim have one)");
   state_ = std::make_unique<State>(std::move(setup));
 }
 
@@ -1536,9 +1599,7 @@ const TaskManager& Simulation::tasks() const { return state_->tasks; }
 std::span<const Vec3> Simulation::joint_torques_nm() const { return state_->torques; }
 const std::optional<LookAtResult>& Simulation::last_look() const { return state_->last_look; }
 std::array<LineOfSight, 2> Simulation::lines_of_sight() const {
-  const State& s = *state_;
-  const EyeGeometry eyes = EyeGeometry::of(s.skeleton);
-  return {line_of_sight(s.skeleton, eyes, s.current, Eye::Left, s.eye_angles[0]), line_of_sight(s.skeleton, eyes, s.current, Eye::Right, s.eye_angles[1])};
+  return state_->sights();
 }
 
 std::vector<std::pair<std::string, Pose3>> Simulation::object_poses() const {

@@ -1,5 +1,7 @@
 #include "veritas/sim/study.hpp"
 
+#include <algorithm>
+#include <functional>
 #include <set>
 
 namespace veritas::sim {
@@ -88,7 +90,17 @@ std::vector<SimulationError> study_errors(const StudySpec& spec) {
   return errors;
 }
 
-StudyResult run_study(const StudySpec& spec, const StudyProgress& progress, const StudyStepObserver& on_step) {
+bool needs_eye_views(const ScenarioDescription& scenario) {
+  std::function<bool(const TaskDescription&)> in = [&](const TaskDescription& t) {
+    for (const TaskRule& r : t.rules)
+      for (const TaskCondition& c : r.conditions)
+        if (c.type == TaskConditionType::TargetVisible_GreaterThan) return true;
+    return std::any_of(t.children.begin(), t.children.end(), in);
+  };
+  return in(scenario.root);
+}
+
+StudyResult run_study(const StudySpec& spec, const StudyProgress& progress, const StudyStepObserver& on_step, EyeViewSource* eye_views) {
   const std::vector<SimulationError> errors = study_errors(spec);
   if (!errors.empty()) throw errors.front();
   StudyResult result;
@@ -101,6 +113,7 @@ StudyResult run_study(const StudySpec& spec, const StudyProgress& progress, cons
     UserRuns runs = user_runs_of(spec, static_cast<int>(u));
     for (int rep = 0; rep < spec.repetitions; ++rep) {
       RunSetup setup = run_setup(spec, static_cast<int>(u), rep);
+      setup.eye_views = eye_views;
       runs.seeds.push_back(setup.params.seed);
       if (on_step) {
         Simulation simulation(std::move(setup));

@@ -26,6 +26,7 @@ constexpr std::array<std::string_view, kTaskConditionTypeCount> kConditions = {
     "L0_PassAsTrue",
     "L0_ComparePoseValid",
     "L0_ComparePoseInvalid",
+    "TargetVisible_GreaterThan",
 };
 constexpr std::array<std::string_view, kTaskResultTypeCount> kResults = {
     "DisplayMessage",

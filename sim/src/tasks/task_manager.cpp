@@ -2,7 +2,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <functional>
+#include <optional>
 #include <set>
 
 namespace veritas::sim {
@@ -104,6 +106,10 @@ struct Checker {
         if ((c.type == C::DistanceAverage_EndEffectorsFromPoiSet_GreaterThan || c.type == C::DistanceAverage_EndEffectorsFromPoiSet_LessThan)) {
           if (c.ik_chain.empty()) fail(cf + "/ik_chain", "names the ik-chain whose end effectors are measured");
           if (c.poi_set.empty()) fail(cf + "/poi_set", "names the PoI set to measure against");
+        }
+        if (c.type == C::TargetVisible_GreaterThan) {
+          if (c.object.empty()) fail(cf + "/object", "names the target object");
+          if (!(c.value >= 0.0 && c.value < 1.0)) fail(cf + "/value", "must be a share in [0, 1)");
         }
         if ((c.type == C::DofValue_GreaterThan || c.type == C::DofValue_LessThan)) {
           if (c.dof_chain.empty()) fail(cf + "/dof_chain", "names the scene DoF-chain");
@@ -327,6 +333,10 @@ bool TaskManager::holds(int node, int rule, const TaskCondition& c, double time_
     case C::L0_PassAsTrue: return true;
     case C::L0_ComparePoseValid: return env.pose_feasible(c.pose);
     case C::L0_ComparePoseInvalid: return !env.pose_feasible(c.pose);
+    case C::TargetVisible_GreaterThan: {
+      const std::optional<double> share = env.target_visible_share(c.object);
+      return share && *share > c.value;
+    }
   }
   return false;
 }
@@ -345,6 +355,7 @@ void TaskManager::apply(int node, int rule, const TaskResult& x, double time_s, 
           advance_after_success(node, time_s);
           return;
         case TaskState::Failed:
+          report_senses(node, time_s, env);
           // §5.1: a failed child fails its parent, up to the root.
           for (int n = node; n >= 0; n = nodes_[static_cast<std::size_t>(n)].parent) finish(n, TaskState::Failed, time_s, n == node ? x.message : std::string());
           return;
@@ -408,6 +419,22 @@ void TaskManager::apply(int node, int rule, const TaskResult& x, double time_s, 
       env.perform(x);
       return;
   }
+}
+
+void TaskManager::report_senses(int node, double time_s, TaskEnvironment& env) {
+  const std::string& path = nodes_[static_cast<std::size_t>(node)].path;
+  if (std::any_of(failures_.begin(), failures_.end(), [&](const TaskFailure& f) { return f.task == path; })) return;
+  for (const TaskRule& rule : nodes_[static_cast<std::size_t>(node)].task->rules)
+    for (const TaskCondition& c : rule.conditions) {
+      if (c.type != C::TargetVisible_GreaterThan) continue;
+      const std::optional<double> share = env.target_visible_share(c.object);
+      if (share && *share > c.value) continue;
+      char text[160];
+      std::snprintf(text, sizeof text, "the user sees %.0f %% of \"%s\" (the task needs more than %.0f %%)", 100.0 * share.value_or(0.0),
+                    c.object.c_str(), 100.0 * c.value);
+      failures_.push_back({path, "cannot_see", std::nullopt, text, time_s, ""});
+      return;
+    }
 }
 
 void TaskManager::abort(double time_s, const std::string& reason, const std::string& message) {

@@ -30,11 +30,20 @@ struct EyeView {
   EyeCamera camera;
 };
 
-class EyeRenderer {
+/// What renders eye views for a run (the Simulation's target visibility): the EyeRenderer, in
+/// the processes that have one. The Simulation itself links no GL.
+class EyeViewSource {
+ public:
+  virtual ~EyeViewSource() = default;
+  virtual EyeView render(const EyeCamera& camera, const EyeScene& scene, std::span<const Pose3> object_poses,
+                         const Configuration* avatar = nullptr) = 0;
+};
+
+class EyeRenderer : public EyeViewSource {
  public:
   /// Makes the GL context. Throws std::runtime_error when OSMesa cannot.
   EyeRenderer();
-  ~EyeRenderer();
+  ~EyeRenderer() override;
   EyeRenderer(const EyeRenderer&) = delete;
   EyeRenderer& operator=(const EyeRenderer&) = delete;
 
@@ -43,7 +52,7 @@ class EyeRenderer {
   /// `avatar` is given, the avatar's body in that configuration. Throws std::invalid_argument for
   /// a bad camera, a pose count that does not match or a configuration not of the scene's skeleton.
   EyeView render(const EyeCamera& camera, const EyeScene& scene, std::span<const Pose3> object_poses,
-                 const Configuration* avatar = nullptr);
+                 const Configuration* avatar = nullptr) override;
 
  private:
   struct Context;

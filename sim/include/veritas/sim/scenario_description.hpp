@@ -39,8 +39,11 @@ enum class TaskConditionType {
   L0_PassAsTrue,
   L0_ComparePoseValid,
   L0_ComparePoseInvalid,
+  /// The senses (beyond the seed): the share of the target object's pixels the user still sees in
+  /// the better eye's filtered view exceeds `value` (target_visibility.hpp).
+  TargetVisible_GreaterThan,
 };
-inline constexpr int kTaskConditionTypeCount = 19;
+inline constexpr int kTaskConditionTypeCount = 20;
 
 /// §5.2.2, plus LookAt and WalkTo for the LookAt and Gait modules.
 enum class TaskResultType {
@@ -86,6 +89,7 @@ struct TaskCondition {
   std::string dof_chain;
   int dof_index = 0;
   TaskState state = TaskState::NotStarted;
+  std::string object;  ///< TargetVisible_GreaterThan: the target object
 };
 
 /// One result element. Which fields a type reads:

@@ -51,6 +51,8 @@
 
 namespace veritas::sim {
 
+class EyeViewSource;
+
 /// CONTRACT §5 `avatar` (the mesh, if any, is already applied to the skeleton).
 struct AvatarPlacement {
   enum class InitialPose { Standing, Seated, Custom };
@@ -87,8 +89,11 @@ struct RunSetup {
   CognitionParameters cognition;
   GaitCapabilities gait;  ///< the user model's (the walk action's steps and cadence)
   LookCapabilities look;  ///< the user model's (the LookAt module's head and eye velocities)
-  VisionCapabilities vision;  ///< the user model's (the LookAt module's field of view)
+  VisionCapabilities vision;  ///< the user model's (the LookAt module's field of view, the eye views' filters)
   SimulationParameters params;
+  /// Renders the eye views that TargetVisible_GreaterThan measures (the worker's or veritas-sim's
+  /// EyeRenderer); not owned, outlives the run. None: a run that measures visibility is refused.
+  EyeViewSource* eye_views = nullptr;
 };
 
 /// The avatar's configuration at the start of a run: the placement's initial pose (custom joints over
@@ -123,6 +128,18 @@ struct PlannedGrasp {
   bool operator==(const PlannedGrasp&) const = default;
 };
 
+/// The last measure of a target's visibility in a run (TargetVisible_GreaterThan;
+/// target_visibility.hpp), in the eye that saw more of it.
+struct TargetSeen {
+  std::string object;
+  double t_s = 0.0;
+  Eye eye = Eye::Left;
+  int target_pixels = 0;            ///< in the unfiltered view
+  double visible_share = 0.0;       ///< of those, not lost to field loss
+  double michelson_contrast = 0.0;  ///< against the surround, filtered
+  bool operator==(const TargetSeen&) const = default;
+};
+
 struct RunResult {
   bool succeeded = false;
   /// "completed", "task_failed", "max_sim_time" or "physics_instability".
@@ -142,6 +159,7 @@ struct RunResult {
   UnintendedCollisions collisions;  ///< levels 1 and 2
   int planned_motions = 0;          ///< reaches the motion planner planned
   std::vector<PlannedGrasp> grasps; ///< the grips planned grasps chose, in order
+  std::vector<TargetSeen> visibility;  ///< per target measured, the last measure (by object name)
   std::vector<std::string> notes;
 };
 

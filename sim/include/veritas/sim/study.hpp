@@ -91,7 +91,12 @@ std::vector<SimulationError> study_errors(const StudySpec& spec);
 /// frame recorder's look at the run as it goes).
 using StudyStepObserver = std::function<void(int user_index, int repetition, const Simulation& simulation)>;
 
-/// Runs every user x repetition in order on this thread.
-StudyResult run_study(const StudySpec& spec, const StudyProgress& progress = {}, const StudyStepObserver& on_step = {});
+/// Runs every user x repetition in order on this thread; `eye_views` renders for the runs whose
+/// scenario measures what the user sees (needs_eye_views).
+StudyResult run_study(const StudySpec& spec, const StudyProgress& progress = {}, const StudyStepObserver& on_step = {},
+                      EyeViewSource* eye_views = nullptr);
+
+/// The scenario has a TargetVisible_GreaterThan condition: its runs render eye views.
+bool needs_eye_views(const ScenarioDescription& scenario);
 
 }  // namespace veritas::sim

@@ -4,6 +4,7 @@
 // simulated. The simulation module implements it for levels 0, 1 and 2.
 #include "veritas/sim/scenario_description.hpp"
 
+#include <optional>
 #include <string>
 
 namespace veritas::sim {
@@ -45,6 +46,12 @@ class TaskEnvironment {
   /// after the head, neck and eyes turned as far as their ranges allow), read right after
   /// perform(); empty when the target comes into sight.
   virtual std::string look_failure() { return {}; }
+  /// The share of `object`'s pixels the user sees in the better eye's filtered view now
+  /// (TargetVisible_GreaterThan; target_visibility.hpp); none when the run renders no eye views.
+  virtual std::optional<double> target_visible_share(const std::string& object) {
+    (void)object;
+    return std::nullopt;
+  }
   /// Why the last planned grasp (ApplyPose with an object and no pose) found no grip ("no_grasp:
   /// ..."), read right after perform(); empty when the hand closes on the object.
   virtual std::string grasp_failure() { return {}; }
