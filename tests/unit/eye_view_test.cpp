@@ -206,6 +206,26 @@ TEST(EyeView, SameInputsGiveIdenticalBuffersAndNoObjectsGiveAllBackground) {
   EXPECT_EQ(cv::norm(empty.bgr, cv::Mat(kHeight, kWidth, CV_8UC3, cv::Scalar(128, 128, 128)), cv::NORM_INF), 0.0);
 }
 
+TEST(EyeView, OneRendererRendersViewsOfDifferentSizes) {
+  SceneDescription scene;
+  scene.objects.push_back(box("red_box", {1.2, 0.0, 0.0}, Vec3(0.4, 0.4, 0.4), {1.0, 0.0, 0.0, 1.0}));
+  const EyeScene eye_scene = build_eye_scene(scene, nullptr, light_from_eye());
+  EyeRenderer renderer;
+  EyeCamera small = camera_along_x();
+  small.width_px = kWidth / 2;
+  small.height_px = kHeight / 2;
+  const EyeView full = renderer.render(camera_along_x(), eye_scene, poses_of(scene));
+  const EyeView half = renderer.render(small, eye_scene, poses_of(scene));
+  const EyeView again = renderer.render(camera_along_x(), eye_scene, poses_of(scene));
+  ASSERT_EQ(half.object_ids.size(), cv::Size(kWidth / 2, kHeight / 2));
+  // The same field of view on half the pixels: the box's outline at half the size.
+  const cv::Rect f = bounding_rect_of(full.object_ids, 0), h = bounding_rect_of(half.object_ids, 0);
+  EXPECT_NEAR(h.width, 0.5 * f.width, 1.0);
+  EXPECT_NEAR(h.x + 0.5 * h.width, 0.5 * (f.x + 0.5 * f.width), 1.0);
+  EXPECT_TRUE(identical(full.bgr, again.bgr));
+  EXPECT_TRUE(identical(full.object_ids, again.object_ids));
+}
+
 TEST(EyeView, BadCameraOrPoseCountIsRefusedNamingTheField) {
   EyeRenderer renderer;
   const EyeScene scene = build_eye_scene({});

@@ -14,6 +14,23 @@
 #include <string>
 #include <vector>
 
+// Under AddressSanitizer: Mesa's OSMesa keeps a framebuffer record per context that it never frees
+// (about 160 bytes per context, plus 320 once per process; not per frame or per size: measured in
+// the sanitizer build). LeakSanitizer is told to ignore allocations made inside libOSMesa only.
+// It lives here because this object file is linked into every program that renders (a separate
+// file of the static library would not be: nothing else references it).
+#if defined(__has_feature)
+#if __has_feature(address_sanitizer)
+#define VERITAS_RENDER_ASAN 1
+#endif
+#endif
+#if defined(__SANITIZE_ADDRESS__)
+#define VERITAS_RENDER_ASAN 1
+#endif
+#ifdef VERITAS_RENDER_ASAN
+extern "C" const char* __lsan_default_suppressions() { return "leak:libOSMesa.so\n"; }
+#endif
+
 namespace veritas::sim {
 
 namespace {
