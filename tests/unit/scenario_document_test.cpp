@@ -426,7 +426,7 @@ TEST(ScenarioDocument, UnknownConditionResultAndActionTypesListTheValidOnes) {
   auto errors = scenario_errors_of(rules_leaf(rules));
   expect_error(errors, "/scenario/root/rules/0/conditions/0/type",
                "unknown condition type \"HandIsNearHandle\" (valid: TaskJustStarted, TaskNotStarted, TimeSinceRuleStarted_GreaterThan, ");
-  expect_error(errors, "/scenario/root/rules/0/conditions/0/type", "L0_ComparePoseValid, L0_ComparePoseInvalid)");
+  expect_error(errors, "/scenario/root/rules/0/conditions/0/type", "L0_ComparePoseValid, L0_ComparePoseInvalid, TargetVisible_GreaterThan)");
   expect_error(errors, "/scenario/root/rules/0/results/1/type", "unknown result type \"Teleport\" (valid: DisplayMessage, SetTaskState, ");
   expect_error(errors, "/scenario/root/rules/0/results/1/type", "LookAt, WalkTo)");
   EXPECT_EQ(errors.size(), 2u) << dump(errors);

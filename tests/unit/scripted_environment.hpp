@@ -5,6 +5,7 @@
 #include "veritas/sim/task_environment.hpp"
 
 #include <map>
+#include <optional>
 #include <string>
 #include <utility>
 #include <vector>
@@ -18,6 +19,7 @@ struct ScriptedEnvironment : TaskEnvironment {
   double configuration_distance = 0.0;
   bool free = true;
   bool feasible = true;
+  std::map<std::string, double> visible_share;  ///< by object; absent: no eye views
   std::vector<TaskResult> performed;
   std::vector<std::string> messages;
   std::vector<std::string> asked;  // what the conditions asked about, "kind:name"
@@ -33,6 +35,10 @@ struct ScriptedEnvironment : TaskEnvironment {
   double dof_value(const std::string& chain, int dof) override { return dofs[{chain, dof}]; }
   double distance_to_configuration(const std::string&, const std::string&) override { return configuration_distance; }
   bool humanoid_is_free() override { return free; }
+  std::optional<double> target_visible_share(const std::string& object) override {
+    const auto it = visible_share.find(object);
+    return it == visible_share.end() ? std::nullopt : std::optional<double>(it->second);
+  }
   bool pose_feasible(const std::string& pose) override {
     asked.push_back("feasible:" + pose);
     return feasible;

@@ -210,6 +210,8 @@ TEST(TaskManager, EveryConditionTypeDecides) {
        [](ScriptedEnvironment& e) { e.feasible = false; }},
       {C::L0_ComparePoseInvalid, [](TaskCondition& c) { c.pose = "arm_up"; }, [](ScriptedEnvironment& e) { e.feasible = false; },
        [](ScriptedEnvironment& e) { e.feasible = true; }},
+      {C::TargetVisible_GreaterThan, [](TaskCondition& c) { c.object = "handle"; c.value = 0.5; },
+       [](ScriptedEnvironment& e) { e.visible_share["handle"] = 0.6; }, [](ScriptedEnvironment& e) { e.visible_share["handle"] = 0.4; }},
   };
   std::set<C> covered;
   for (const ConditionCase& k : cases) {
