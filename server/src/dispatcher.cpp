@@ -177,7 +177,14 @@ void Dispatcher::on_message(const std::string& job_id, int run, std::string_view
     } else if (type == "task") {
       enqueue(Record{Record::Kind::Event, job_id, run, std::string(type), line, {}});
     } else if (type == "frame") {
-      enqueue(Record{Record::Kind::Frame, job_id, run, std::string(type), line, {}});
+      int attempt = 1;
+      {
+        std::lock_guard lock(mutex_);
+        if (const auto it = active_.find({job_id, run}); it != active_.end()) attempt = it->second.claim.attempt;
+      }
+      Record r{Record::Kind::Frame, job_id, run, std::string(type), line, {}};
+      r.attempt = attempt;
+      enqueue(std::move(r));
     } else if (type == "series") {
       enqueue(Record{Record::Kind::Series, job_id, run, std::string(type), line, {}});
     }
@@ -240,7 +247,8 @@ void Dispatcher::record_batch(std::vector<Record>& batch) {
           storage::FrameRecord f;
           f.job_id = batch[k].job_id;
           f.run = batch[k].run;
-          f.id = f.job_id + "-r" + std::to_string(f.run) + "-f" + std::to_string(index);
+          f.id = f.job_id + "-r" + std::to_string(f.run) + (batch[k].attempt > 1 ? "-a" + std::to_string(batch[k].attempt) : std::string()) + "-f" +
+                 std::to_string(index);
           f.t_s = j.at("t").get<double>();
           f.eye = j.at("eye").get<std::string>();
           f.filtered = true;

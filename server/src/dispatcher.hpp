@@ -60,6 +60,7 @@ class Dispatcher {
     std::string type;
     std::string line;
     RunExit exit;
+    int attempt = 1;  // frames: the run's attempt (a run run again after a crash keeps its earlier frames)
   };
   void on_message(const std::string& job_id, int run, std::string_view type, const std::string& line);
   void enqueue(Record record);

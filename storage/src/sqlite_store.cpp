@@ -562,7 +562,7 @@ void SqliteStore::put_frames(const std::vector<FrameRecord>& frames) {
   write(*writer_, "put_frames", [&](Connection& db) {
     for (const FrameRecord& frame : frames) {
       db.prepare(
-            "INSERT OR REPLACE INTO frames (id, job_id, run, t_s, eye, filtered, width, height, png) "
+            "INSERT INTO frames (id, job_id, run, t_s, eye, filtered, width, height, png) "
             "VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9)",
             frame.id, frame.job_id, frame.run, frame.t_s, frame.eye, frame.filtered, frame.width, frame.height,
             Blob{frame.png})
