@@ -88,12 +88,14 @@ enum Member : unsigned {
   kObject = 1u << 13,
   kPoi = 1u << 14,
   kPosition = 1u << 15,
+  kSound = 1u << 16,
 };
 // Document order of the keys (messages list the valid keys in this order).
-constexpr std::array<std::pair<Member, std::string_view>, 16> kMemberKeys = {{
+constexpr std::array<std::pair<Member, std::string_view>, 17> kMemberKeys = {{
     {kRule, "rule"}, {kTask, "task"}, {kValue, "value"}, {kIkChain, "ik_chain"}, {kPoiSet, "poi_set"}, {kPose, "pose"},
     {kDofChain, "dof_chain"}, {kDofIndex, "dof_index"}, {kState, "state"}, {kMessage, "message"}, {kDuration, "duration_s"},
     {kConfiguration, "configuration"}, {kBone, "bone"}, {kObject, "object"}, {kPoi, "poi"}, {kPosition, "position"},
+    {kSound, "sound"},
 }};
 
 enum class Unit { Seconds, Count, Metres, Degrees, Dof, Share };
@@ -122,6 +124,7 @@ ConditionSpec condition_spec(C t) {
     case C::L0_ComparePoseValid:
     case C::L0_ComparePoseInvalid: return {kPose};
     case C::TargetVisible_GreaterThan: return {kObject | kValue, Unit::Share};
+    case C::SoundAudible: return {kSound};
     case C::OnLoadScenario:
     case C::HumanoidIsFree:
     case C::L0_PassAsTrue: break;
@@ -253,6 +256,7 @@ sim::TaskCondition parse_condition(const json& v, const std::string& p, Context&
   if (spec.members & kDofIndex) read_dof_index(r, "dof_index", c.dof_index);
   if (spec.members & kState) read_state(r, c.state);
   if (spec.members & kObject) r.string("object", c.object, required(kObject));
+  if (spec.members & kSound) r.string("sound", c.sound, required(kSound));
   if (spec.members & kValue) {
     switch (spec.unit) {
       case Unit::Seconds: r.number("value", c.value, {.min = 0.0, .unit = "s"}, true); break;
@@ -580,6 +584,7 @@ json condition_json(const sim::TaskCondition& c, const sim::SceneDescription* sc
   if (spec.members & kDofIndex) j["dof_index"] = c.dof_index;
   if (spec.members & kState) j["state"] = sim::task_state_name(c.state);
   if (spec.members & kObject) j["object"] = c.object;
+  if (spec.members & kSound) j["sound"] = c.sound;
   if (spec.members & kValue) {
     switch (spec.unit) {
       case Unit::Count:

@@ -426,7 +426,7 @@ TEST(ScenarioDocument, UnknownConditionResultAndActionTypesListTheValidOnes) {
   auto errors = scenario_errors_of(rules_leaf(rules));
   expect_error(errors, "/scenario/root/rules/0/conditions/0/type",
                "unknown condition type \"HandIsNearHandle\" (valid: TaskJustStarted, TaskNotStarted, TimeSinceRuleStarted_GreaterThan, ");
-  expect_error(errors, "/scenario/root/rules/0/conditions/0/type", "L0_ComparePoseValid, L0_ComparePoseInvalid, TargetVisible_GreaterThan)");
+  expect_error(errors, "/scenario/root/rules/0/conditions/0/type", "L0_ComparePoseValid, L0_ComparePoseInvalid, TargetVisible_GreaterThan, SoundAudible)");
   expect_error(errors, "/scenario/root/rules/0/results/1/type", "unknown result type \"Teleport\" (valid: DisplayMessage, SetTaskState, ");
   expect_error(errors, "/scenario/root/rules/0/results/1/type", "LookAt, WalkTo)");
   EXPECT_EQ(errors.size(), 2u) << dump(errors);
@@ -616,6 +616,10 @@ TEST(ScenarioSchemas, ListEveryKeyTheParsersAcceptAndNoOther) {
     all_actions["children"].push_back({{"name", a["type"]}, {"action", a}, {"target_time_s", 1}});
   json with_actions = figure58();
   with_actions["root"]["children"].push_back(all_actions);
+  with_actions["root"]["children"].push_back(json::parse(R"({"name": "senses", "rules": [
+      {"name": "noticed", "conditions": [{"type": "SoundAudible", "sound": "chime"}, {"type": "TargetVisible_GreaterThan", "object": "handle", "value": 0.5}],
+       "results": [{"type": "SetTaskState", "state": "Succeeded"}]},
+      {"name": "missed", "conditions": [{"type": "TimeSinceTaskStarted_GreaterThan", "value": 1}], "results": [{"type": "SetTaskState", "state": "Failed"}]}]})"));
 
   const std::vector<json> scenarios = {automotive(), figure58(), with_actions, api::scenario_to_json(api::parse_scenario(with_actions, "/scenario", &compartment()))};
   for (const json& d : scenarios) {

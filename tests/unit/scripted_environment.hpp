@@ -20,6 +20,7 @@ struct ScriptedEnvironment : TaskEnvironment {
   bool free = true;
   bool feasible = true;
   std::map<std::string, double> visible_share;  ///< by object; absent: no eye views
+  std::map<std::string, double> sensation_level_db;  ///< by sound: the better ear's; absent: not heard
   std::vector<TaskResult> performed;
   std::vector<std::string> messages;
   std::vector<std::string> asked;  // what the conditions asked about, "kind:name"
@@ -35,6 +36,10 @@ struct ScriptedEnvironment : TaskEnvironment {
   double dof_value(const std::string& chain, int dof) override { return dofs[{chain, dof}]; }
   double distance_to_configuration(const std::string&, const std::string&) override { return configuration_distance; }
   bool humanoid_is_free() override { return free; }
+  std::pair<bool, double> sound_audible(const std::string& sound) override {
+    const auto it = sensation_level_db.find(sound);
+    return it == sensation_level_db.end() ? std::pair<bool, double>{false, -100.0} : std::pair<bool, double>{it->second > 0.0, it->second};
+  }
   std::optional<double> target_visible_share(const std::string& object) override {
     const auto it = visible_share.find(object);
     return it == visible_share.end() ? std::nullopt : std::optional<double>(it->second);

@@ -212,6 +212,8 @@ TEST(TaskManager, EveryConditionTypeDecides) {
        [](ScriptedEnvironment& e) { e.feasible = true; }},
       {C::TargetVisible_GreaterThan, [](TaskCondition& c) { c.object = "handle"; c.value = 0.5; },
        [](ScriptedEnvironment& e) { e.visible_share["handle"] = 0.6; }, [](ScriptedEnvironment& e) { e.visible_share["handle"] = 0.4; }},
+      {C::SoundAudible, [](TaskCondition& c) { c.sound = "chime"; }, [](ScriptedEnvironment& e) { e.sensation_level_db["chime"] = 12.0; },
+       [](ScriptedEnvironment& e) { e.sensation_level_db["chime"] = -3.0; }},
   };
   std::set<C> covered;
   for (const ConditionCase& k : cases) {

@@ -27,6 +27,7 @@ constexpr std::array<std::string_view, kTaskConditionTypeCount> kConditions = {
     "L0_ComparePoseValid",
     "L0_ComparePoseInvalid",
     "TargetVisible_GreaterThan",
+    "SoundAudible",
 };
 constexpr std::array<std::string_view, kTaskResultTypeCount> kResults = {
     "DisplayMessage",

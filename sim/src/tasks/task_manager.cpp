@@ -107,6 +107,7 @@ struct Checker {
           if (c.ik_chain.empty()) fail(cf + "/ik_chain", "names the ik-chain whose end effectors are measured");
           if (c.poi_set.empty()) fail(cf + "/poi_set", "names the PoI set to measure against");
         }
+        if (c.type == C::SoundAudible && c.sound.empty()) fail(cf + "/sound", "names the scene sound");
         if (c.type == C::TargetVisible_GreaterThan) {
           if (c.object.empty()) fail(cf + "/object", "names the target object");
           if (!(c.value >= 0.0 && c.value < 1.0)) fail(cf + "/value", "must be a share in [0, 1)");
@@ -337,6 +338,7 @@ bool TaskManager::holds(int node, int rule, const TaskCondition& c, double time_
       const std::optional<double> share = env.target_visible_share(c.object);
       return share && *share > c.value;
     }
+    case C::SoundAudible: return env.sound_audible(c.sound).first;
   }
   return false;
 }
@@ -426,6 +428,14 @@ void TaskManager::report_senses(int node, double time_s, TaskEnvironment& env) {
   if (std::any_of(failures_.begin(), failures_.end(), [&](const TaskFailure& f) { return f.task == path; })) return;
   for (const TaskRule& rule : nodes_[static_cast<std::size_t>(node)].task->rules)
     for (const TaskCondition& c : rule.conditions) {
+      if (c.type == C::SoundAudible) {
+        const auto [audible, level_db] = env.sound_audible(c.sound);
+        if (audible) continue;
+        char text[160];
+        std::snprintf(text, sizeof text, "\"%s\" reaches the better ear %.1f dB below its threshold", c.sound.c_str(), -level_db);
+        failures_.push_back({path, "cannot_hear", std::nullopt, text, time_s, ""});
+        return;
+      }
       if (c.type != C::TargetVisible_GreaterThan) continue;
       const std::optional<double> share = env.target_visible_share(c.object);
       if (share && *share > c.value) continue;

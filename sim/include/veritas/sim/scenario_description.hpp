@@ -42,8 +42,11 @@ enum class TaskConditionType {
   /// The senses (beyond the seed): the share of the target object's pixels the user still sees in
   /// the better eye's filtered view exceeds `value` (target_visibility.hpp).
   TargetVisible_GreaterThan,
+  /// The scene sound `sound` is audible to at least one of the user's ears where the head is now
+  /// (scene_sound.hpp).
+  SoundAudible,
 };
-inline constexpr int kTaskConditionTypeCount = 20;
+inline constexpr int kTaskConditionTypeCount = 21;
 
 /// §5.2.2, plus LookAt and WalkTo for the LookAt and Gait modules.
 enum class TaskResultType {
@@ -90,6 +93,7 @@ struct TaskCondition {
   int dof_index = 0;
   TaskState state = TaskState::NotStarted;
   std::string object;  ///< TargetVisible_GreaterThan: the target object
+  std::string sound;   ///< SoundAudible: the scene sound
 };
 
 /// One result element. Which fields a type reads:

@@ -6,6 +6,7 @@
 
 #include <optional>
 #include <string>
+#include <utility>
 
 namespace veritas::sim {
 
@@ -51,6 +52,12 @@ class TaskEnvironment {
   virtual std::optional<double> target_visible_share(const std::string& object) {
     (void)object;
     return std::nullopt;
+  }
+  /// Whether the scene sound reaches at least one of the user's ears above its threshold now
+  /// (SoundAudible; scene_sound.hpp), with the better ear's sensation level (dB, negative: below).
+  virtual std::pair<bool, double> sound_audible(const std::string& sound) {
+    (void)sound;
+    return {false, 0.0};
   }
   /// Why the last planned grasp (ApplyPose with an object and no pose) found no grip ("no_grasp:
   /// ..."), read right after perform(); empty when the hand closes on the object.

@@ -124,7 +124,7 @@ class TaskManager {
   void apply(int node, int rule, const TaskResult& r, double time_s, TaskEnvironment& env);
   /// A task failing with no failure reported for it: when one of its rules needs the target in
   /// sight (TargetVisible_GreaterThan) and the user does not see enough of it now, the failure is
-  /// cannot_see.
+  /// cannot_see; when one needs a sound heard (SoundAudible) and neither ear hears it, cannot_hear.
   void report_senses(int node, double time_s, TaskEnvironment& env);
   int find_task(const std::string& path_or_name, int context) const;
   int find_rule(int node, const std::string& name, int context_rule) const;
