@@ -33,6 +33,7 @@ class Checks {
     poi_sets();
     chains();
     rules();
+    sounds();
     return std::move(errors_);
   }
 
@@ -256,6 +257,38 @@ class Checks {
         break;
       }
     }
+  }
+
+  // Scene sounds (veritas/sim/scene_sound.hpp).
+  void sounds() {
+    std::set<std::string, std::less<>> names;
+    for (std::size_t i = 0; i < scene_.sounds.size(); ++i) {
+      const SoundDescription& s = scene_.sounds[i];
+      const std::string base = at("/sounds", i);
+      if (s.name.empty()) fail(base + "/name", "must not be empty");
+      else if (!names.insert(s.name).second) fail(base + "/name", "duplicate sound name \"" + s.name + "\"");
+      within(base + "/frequency_hz", s.frequency_hz, kSoundFrequencyMinHz, kSoundFrequencyMaxHz, "Hz");
+      within(base + "/level_db_spl", s.level_db_spl, kSoundLevelMinDbSpl, kSoundLevelMaxDbSpl, "dB SPL");
+      positive(base + "/reference_distance_m", s.reference_distance_m);
+      if (s.source.empty() == !s.position_m.has_value()) {
+        fail(base + "/source", "give exactly one of source (\"object/poi\") and position ([x, y, z], m, world)");
+      } else if (s.position_m) {
+        finite(base + "/position", *s.position_m);
+      } else {
+        poi_exists(base + "/source", s.source);
+      }
+    }
+  }
+
+  bool within(const std::string& field, double value, double min, double max, const std::string& unit) {
+    return (std::isfinite(value) && value >= min && value <= max) ||
+           fail(field, "must be a number in [" + number_text(min) + ", " + number_text(max) + "] " + unit);
+  }
+  static std::string number_text(double v) {
+    std::string t = std::to_string(v);
+    t.erase(t.find_last_not_of('0') + 1);
+    if (!t.empty() && t.back() == '.') t.pop_back();
+    return t;
   }
 
   const SceneDescription& scene_;

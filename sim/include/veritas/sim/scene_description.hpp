@@ -157,6 +157,27 @@ struct SceneRule {
   std::vector<RuleResult> results;
 };
 
+// ---- Scene sounds (seed §3.5; issue 12 item 7) ----------------------------------------------
+
+/// A steady tone in the scene, for audibility checks (veritas/sim/scene_sound.hpp): its level is
+/// given at reference_distance_m from the source in the free field. The source is a PoI
+/// ("object/poi", it follows its object) or, when `source` is empty, a fixed world position.
+/// The ranges validate_scene() accepts: the audible range, and from below the best threshold
+/// (about -10 dB SPL at 3-4 kHz, ISO 389-7) to above the threshold of pain (about 130 dB SPL).
+inline constexpr double kSoundFrequencyMinHz = 20.0;
+inline constexpr double kSoundFrequencyMaxHz = 20000.0;
+inline constexpr double kSoundLevelMinDbSpl = -20.0;
+inline constexpr double kSoundLevelMaxDbSpl = 140.0;
+
+struct SoundDescription {
+  std::string name;
+  double frequency_hz = 1000.0;          ///< 20..20000 Hz
+  double level_db_spl = 60.0;            ///< -20..140 dB SPL, at reference_distance_m
+  double reference_distance_m = 1.0;     ///< > 0
+  std::string source;                    ///< "object/poi", or empty with position_m
+  std::optional<Vec3> position_m;        ///< world, when there is no source
+};
+
 struct SceneDescription {
   /// The gravity the run's PhysicsWorld is created with (the Scene does not change the world's).
   Vec3 gravity_m_s2{0.0, 0.0, -9.81};
@@ -164,6 +185,7 @@ struct SceneDescription {
   std::vector<PoiSetDescription> poi_sets;
   std::vector<DofChainDescription> dof_chains;
   std::vector<SceneRule> rules;
+  std::vector<SoundDescription> sounds;
 };
 
 /// Names exactly as in Tables 8/9 and CONTRACT §5 (for the JSON layer and messages).
