@@ -422,6 +422,25 @@ sim::SceneRule parse_rule(const json& v, const std::string& p, ErrorCollector& e
   return rule;
 }
 
+// A scene sound (veritas/sim/scene_sound.hpp); "exactly one of source and position" and the source
+// PoI are sim::scene_errors()' checks.
+sim::SoundDescription parse_sound(const json& v, const std::string& p, ErrorCollector& errors) {
+  sim::SoundDescription sound;
+  const ObjectReader r(v, p, errors, {"name", "frequency_hz", "level_db_spl", "reference_distance_m", "source", "position"});
+  if (!r.is_object()) return sound;
+  r.string("name", sound.name, true);
+  r.number("frequency_hz", sound.frequency_hz, {.min = sim::kSoundFrequencyMinHz, .max = sim::kSoundFrequencyMaxHz, .unit = "Hz"}, true);
+  r.number("level_db_spl", sound.level_db_spl, {.min = sim::kSoundLevelMinDbSpl, .max = sim::kSoundLevelMaxDbSpl, .unit = "dB SPL"}, true);
+  r.number("reference_distance_m", sound.reference_distance_m, {.min = 0.0, .min_exclusive = true, .unit = "m"});
+  r.string("source", sound.source);
+  if (r.find("position") != nullptr) {
+    Vec3 x = Vec3::Zero();
+    vec3_member(r, "position", x, false, "[x, y, z] (m, world)");
+    sound.position_m = x;  // also when unreadable: that error is the one to report, not a missing position
+  }
+  return sound;
+}
+
 // ---- description -> JSON ------------------------------------------------------------------------
 
 json vec(const Vec3& v) { return json::array({v.x(), v.y(), v.z()}); }
@@ -521,7 +540,7 @@ std::span<const std::string_view> scene_result_type_names() { return kResults; }
 sim::SceneDescription parse_scene(const json& document, const std::string& base, ErrorCollector& errors) {
   sim::SceneDescription s;
   ErrorCollector found;  // this document's errors, to hide semantic errors they cause
-  const ObjectReader r(document, base, found, {"gravity", "objects", "poi_sets", "dof_chains", "rules"});
+  const ObjectReader r(document, base, found, {"gravity", "objects", "poi_sets", "dof_chains", "rules", "sounds"});
   if (r.is_object()) {
     vec3_member(r, "gravity", s.gravity_m_s2, false, "[x, y, z] (m/s^2)");
     for_each_item(r, "objects", false, [&](const json& v, const std::string& p) { s.objects.push_back(parse_object(v, p, found)); });
@@ -539,6 +558,7 @@ sim::SceneDescription parse_scene(const json& document, const std::string& base,
     for_each_item(r, "dof_chains", false, [&](const json& v, const std::string& p) { s.dof_chains.push_back(parse_chain(v, p, found)); });
     std::vector<std::string> untyped;
     for_each_item(r, "rules", false, [&](const json& v, const std::string& p) { s.rules.push_back(parse_rule(v, p, found, s, untyped)); });
+    for_each_item(r, "sounds", false, [&](const json& v, const std::string& p) { s.sounds.push_back(parse_sound(v, p, found)); });
 
     // The semantic checks, in the document's pointers; an error where the document already
     // has one (a missing name is also an empty one) is left out.
@@ -572,8 +592,20 @@ json scene_to_json(const sim::SceneDescription& s) {
   for (const auto& c : s.dof_chains) chains.push_back(chain_json(c));
   json rules = json::array();
   for (const auto& r : s.rules) rules.push_back(rule_json(r, s));
-  return {{"gravity", vec(s.gravity_m_s2)}, {"objects", std::move(objects)}, {"poi_sets", std::move(sets)},
-          {"dof_chains", std::move(chains)}, {"rules", std::move(rules)}};
+  json out{{"gravity", vec(s.gravity_m_s2)}, {"objects", std::move(objects)}, {"poi_sets", std::move(sets)},
+            {"dof_chains", std::move(chains)}, {"rules", std::move(rules)}};
+  // Optional member (CONTRACT §5): written only when there are sounds, so other scenes read as before.
+  if (!s.sounds.empty()) {
+    json sounds = json::array();
+    for (const sim::SoundDescription& x : s.sounds) {
+      json j{{"name", x.name}, {"frequency_hz", x.frequency_hz}, {"level_db_spl", x.level_db_spl}, {"reference_distance_m", x.reference_distance_m}};
+      if (!x.source.empty()) j["source"] = x.source;
+      if (x.position_m) j["position"] = vec(*x.position_m);
+      sounds.push_back(std::move(j));
+    }
+    out["sounds"] = std::move(sounds);
+  }
+  return out;
 }
 
 }  // namespace veritas::api

@@ -199,6 +199,8 @@ sim::SceneDescription everything_scene() {
                   {R::DofSetParam_fResist, "hinge", 0, 0.7, "", ""},
                   {R::DofSetParam_velocSpring, "spin", 0, deg_to_rad(45), "", ""}};
   s.rules.push_back(rule);
+  s.sounds.push_back({"chime", 1000.0, 60.0, 1.0, "ball/top", std::nullopt});
+  s.sounds.push_back({"fan", 125.5, 42.25, 0.5, "", sim::Vec3(1.5, -0.25, 1.0)});
   return s;
 }
 
@@ -299,6 +301,17 @@ void expect_same(const sim::SceneDescription& a, const sim::SceneDescription& b)
       EXPECT_EQ(x.results[k].object_a, y.results[k].object_a);
       EXPECT_EQ(x.results[k].object_b, y.results[k].object_b);
     }
+  }
+  ASSERT_EQ(a.sounds.size(), b.sounds.size());
+  for (std::size_t i = 0; i < a.sounds.size(); ++i) {
+    const auto &x = a.sounds[i], &y = b.sounds[i];
+    EXPECT_EQ(x.name, y.name);
+    EXPECT_EQ(x.frequency_hz, y.frequency_hz);
+    EXPECT_EQ(x.level_db_spl, y.level_db_spl);
+    EXPECT_EQ(x.reference_distance_m, y.reference_distance_m);
+    EXPECT_EQ(x.source, y.source);
+    ASSERT_EQ(x.position_m.has_value(), y.position_m.has_value());
+    if (x.position_m) { EXPECT_EQ(*x.position_m, *y.position_m); }
   }
 }
 
@@ -421,7 +434,7 @@ TEST(SceneDocument, UnknownKeysAreRejectedAtEveryLevelWithTheValidKeys) {
   d["rules"][0]["results"][0]["object_a"] = "door";  // not a DofSetParam member
   const auto errors = errors_of([&] { api::parse_scene(d, "/job/scene"); });
   EXPECT_EQ(errors.size(), 6u) << dump(errors);
-  expect_error(errors, "/job/scene/object", "(valid: gravity, objects, poi_sets, dof_chains, rules)");
+  expect_error(errors, "/job/scene/object", "(valid: gravity, objects, poi_sets, dof_chains, rules, sounds)");
   expect_error(errors, "/job/scene/objects/1/pose/rotaton", "unknown key \"rotaton\" (valid: position, rotation)");
   expect_error(errors, "/job/scene/dof_chains/0/dofs/0/ranges", "(valid: type, axis, anchor, range, spring, resistance)");
   expect_error(errors, "/job/scene/rules/0/conditions/0/dof", "(valid: type, chain, dof_index, param1)");
@@ -512,6 +525,53 @@ TEST(SceneDocument, RoundTripSceneToJsonToSceneKeepsEveryField) {
   EXPECT_EQ(api::scene_to_json(back), api::scene_to_json(api::parse_scene(api::scene_to_json(back))));
   // The Figure 56 document too.
   expect_same(api::parse_scene(compartment()), api::parse_scene(api::scene_to_json(api::parse_scene(compartment()))));
+}
+
+TEST(SceneDocument, SoundsAtAPoiOrAPositionAreReadWithTheirDefaults) {
+  json d = compartment();
+  d["sounds"] = json::parse(R"([{"name": "chime", "frequency_hz": 1000, "level_db_spl": 60, "source": "handle/grip"},
+                                {"name": "fan", "frequency_hz": 250, "level_db_spl": 45, "reference_distance_m": 2, "position": [1, 0, 1.2]}])");
+  const sim::SceneDescription s = api::parse_scene(d);
+  ASSERT_EQ(s.sounds.size(), 2u);
+  EXPECT_EQ(s.sounds[0].name, "chime");
+  EXPECT_EQ(s.sounds[0].frequency_hz, 1000.0);
+  EXPECT_EQ(s.sounds[0].level_db_spl, 60.0);
+  EXPECT_EQ(s.sounds[0].reference_distance_m, 1.0);  // the default
+  EXPECT_EQ(s.sounds[0].source, "handle/grip");
+  EXPECT_FALSE(s.sounds[0].position_m.has_value());
+  EXPECT_EQ(s.sounds[1].reference_distance_m, 2.0);
+  EXPECT_TRUE(s.sounds[1].source.empty());
+  EXPECT_EQ(*s.sounds[1].position_m, sim::Vec3(1, 0, 1.2));
+  // A scene without sounds is written without the member, as before.
+  EXPECT_FALSE(api::scene_to_json(api::parse_scene(compartment())).contains("sounds"));
+  EXPECT_EQ(api::scene_to_json(s)["sounds"][0], json::parse(R"({"name": "chime", "frequency_hz": 1000.0, "level_db_spl": 60.0,
+                                                                "reference_distance_m": 1.0, "source": "handle/grip"})"));
+}
+
+TEST(SceneDocument, BadSoundsAreReportedWithTheirPointersAndValidRanges) {
+  json d = compartment();
+  d["sounds"] = json::parse(R"([
+    {"name": "chime", "frequency_hz": 10, "level_db_spl": 150, "reference_distance_m": 0, "source": "handle/grip", "colour": 1},
+    {"name": "chime", "frequency_hz": "high", "level_db_spl": 60, "source": "handle/knob"},
+    {"name": "beep", "frequency_hz": 500, "level_db_spl": 60},
+    {"name": "buzz", "frequency_hz": 500, "level_db_spl": 60, "source": "handle/grip", "position": [0, 0, 1]},
+    {"name": "hum", "frequency_hz": 500, "level_db_spl": 60, "position": [0, 0]},
+    {"frequency_hz": 500, "level_db_spl": 60, "source": "radio/speaker"}])");
+  const auto errors = errors_of([&] { api::parse_scene(d, "/job/scene"); });
+  EXPECT_EQ(errors.size(), 12u) << dump(errors);
+  expect_error(errors, "/job/scene/sounds/0/frequency_hz", "must be a number >= 20 and <= 20000 Hz, got 10");
+  expect_error(errors, "/job/scene/sounds/0/level_db_spl", "must be a number >= -20 and <= 140 dB SPL, got 150");
+  expect_error(errors, "/job/scene/sounds/0/reference_distance_m", "must be a number > 0 m, got 0");
+  expect_error(errors, "/job/scene/sounds/0/colour", "unknown key \"colour\" (valid: name, frequency_hz, level_db_spl, reference_distance_m, source, position)");
+  expect_error(errors, "/job/scene/sounds/1/frequency_hz", "got string \"high\"");
+  expect_error(errors, "/job/scene/sounds/1/name", "duplicate sound name \"chime\"");
+  expect_error(errors, "/job/scene/sounds/1/source", "object \"handle\" has no PoI \"knob\" (it has: grip)");
+  expect_error(errors, "/job/scene/sounds/2/source", "give exactly one of source");
+  expect_error(errors, "/job/scene/sounds/3/source", "give exactly one of source");
+  expect_error(errors, "/job/scene/sounds/4/position", "must be an array of 3 numbers [x, y, z] (m, world)");
+  expect_error(errors, "/job/scene/sounds/5/name", "is required");
+  expect_error(errors, "/job/scene/sounds/5/source", "unknown object \"radio\"");
+  EXPECT_EQ(errors_of([&] { api::parse_scene(json{{"sounds", json::object()}}); }).at(0).pointer, "/scene/sounds");
 }
 
 // ---- params ------------------------------------------------------------------------------------
