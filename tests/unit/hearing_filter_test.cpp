@@ -83,6 +83,52 @@ TEST(HearingFilter, AStereoSoundIsHeardChannelByChannelAndNormalHearingChangesNo
   EXPECT_THROW(filter_hearing(three, HearingCapabilities{}), std::invalid_argument);
 }
 
+TEST(HearingFilter, WithRecruitmentALoudToneLosesLessThanAQuietOne) {
+  HearingCapabilities h;
+  h.left_db_hl = {{1000, 50}};
+  h.right_db_hl = {{1000, 50}};
+  HearingFilterOptions recruit;
+  recruit.loudness_recruitment = true;  // a full-scale sine is 100 dB SPL, UCL 100 dB HL (the defaults)
+  const Audio loud = sine(1000.0, 0.5, 44100, 0.5);     // 94.0 dB SPL
+  const Audio quiet = sine(1000.0, 0.5, 44100, 0.005);  // 54.0 dB SPL, 1.6 dB above the ear's 52.4 dB SPL threshold
+  const double loud_db = gain_db(filter_hearing(loud, h, recruit).channels[0], loud.channels[0]);
+  const double quiet_db = gain_db(filter_hearing(quiet, h, recruit).channels[0], quiet.channels[0]);
+  EXPECT_GT(loud_db, quiet_db + 30.0);
+  EXPECT_NEAR(loud_db, -recruited_attenuation_db(50.0, 1000.0, 94.0), 1.0);   // -8.4 dB
+  EXPECT_NEAR(quiet_db, -recruited_attenuation_db(50.0, 1000.0, 54.0), 1.0);  // -48.4 dB
+  // The level comes from the calibration: the same samples called 40 dB quieter lose nearly all 50 dB.
+  recruit.full_scale_db_spl = 60.0;
+  EXPECT_NEAR(gain_db(filter_hearing(loud, h, recruit).channels[0], loud.channels[0]), -48.4, 1.0);
+}
+
+TEST(HearingFilter, WithoutRecruitmentTheFilterIsExactlyAsBefore) {
+  const HearingCapabilities h = sloping_loss();
+  for (double amplitude : {0.5, 0.005}) {
+    const Audio in = sine(1500.0, 0.25, 44100, amplitude);
+    const Audio plain = filter_hearing(in, h);
+    const Audio off = filter_hearing(in, h, HearingFilterOptions{});
+    EXPECT_EQ(plain.channels, off.channels);
+    EXPECT_NEAR(gain_db(off.channels[0], in.channels[0]), -25.0, 1.0);  // whatever the level
+  }
+  // Recruitment leaves a normal ear alone.
+  HearingFilterOptions recruit;
+  recruit.loudness_recruitment = true;
+  const Audio in = sine(1000.0, 0.25);
+  EXPECT_EQ(filter_hearing(in, HearingCapabilities{}, recruit).channels[0], in.channels[0]);
+}
+
+TEST(HearingFilter, RecruitedAttenuationRunsFromTheHearingLevelAtThresholdToNothingAtTheUncomfortableLevel) {
+  // 1 kHz: normal threshold 2.4 dB SPL (ISO 389-7); 40 dB HL: threshold 42.4, UCL 102.4 dB SPL.
+  EXPECT_DOUBLE_EQ(recruited_attenuation_db(40.0, 1000.0, 42.4), 40.0);
+  EXPECT_DOUBLE_EQ(recruited_attenuation_db(40.0, 1000.0, 20.0), 40.0);  // below threshold: the whole loss
+  EXPECT_NEAR(recruited_attenuation_db(40.0, 1000.0, 72.4), 20.0, 1e-12);
+  EXPECT_DOUBLE_EQ(recruited_attenuation_db(40.0, 1000.0, 102.4), 0.0);
+  EXPECT_DOUBLE_EQ(recruited_attenuation_db(40.0, 1000.0, 120.0), 0.0);
+  EXPECT_DOUBLE_EQ(recruited_attenuation_db(0.0, 1000.0, 60.0), 0.0);
+  EXPECT_DOUBLE_EQ(recruited_attenuation_db(-5.0, 1000.0, 60.0), -5.0);  // better than normal: as without recruitment
+  EXPECT_DOUBLE_EQ(recruited_attenuation_db(110.0, 1000.0, 120.0), 110.0);  // beyond the UCL: no range to recruit in
+}
+
 TEST(WavFile, SixteenBitAndFloatFilesRoundTrip) {
   Audio stereo = sine(440.0, 0.05, 22050);
   stereo.channels.push_back(sine(880.0, 0.05, 22050, 0.25).channels[0]);

@@ -1,5 +1,7 @@
 #include "veritas/sim/hearing_filter.hpp"
 
+#include "veritas/sim/audibility.hpp"
+
 #include <opencv2/core.hpp>
 
 #include <algorithm>
@@ -17,6 +19,13 @@ double hearing_level_db(const std::map<int, double>& audiogram, double frequency
   if (lower->first == frequency_hz) return lower->second;
   const double t = std::log2(frequency_hz / lower->first) / std::log2(static_cast<double>(upper->first) / lower->first);
   return lower->second + t * (upper->second - lower->second);
+}
+
+double recruited_attenuation_db(double hearing_level_db, double frequency_hz, double level_db_spl, double uncomfortable_level_db_hl) {
+  if (hearing_level_db <= 0.0 || hearing_level_db >= uncomfortable_level_db_hl) return hearing_level_db;
+  const double above_threshold_db = level_db_spl - (free_field_threshold_db_spl(frequency_hz) + hearing_level_db);
+  const double share = 1.0 - above_threshold_db / (uncomfortable_level_db_hl - hearing_level_db);
+  return hearing_level_db * std::clamp(share, 0.0, 1.0);
 }
 
 namespace {
@@ -46,6 +55,38 @@ std::vector<float> bin_gains(const std::map<int, double>& audiogram, int size, i
   return gains;
 }
 
+/// With recruitment: each bin's gain from the level (dB SPL) of the sound in the third octave
+/// centred on it, from the spectrum's power (Parseval: the mean power over the sound's frames is
+/// sum_k w_k |X_k|^2 / (N frames), w_k = 2 for the bins that stand for two, 1 for DC and Nyquist);
+/// a full-scale sine (mean power 1/2) is options.full_scale_db_spl.
+std::vector<float> recruited_gains(const cv::Mat& spectrum, const std::map<int, double>& audiogram, int size, int rate_hz,
+                                   std::size_t frames, const HearingFilterOptions& options) {
+  const float* s = spectrum.ptr<float>(0);
+  const std::size_t bins = static_cast<std::size_t>(size / 2 + 1);
+  std::vector<double> cumulative(bins + 1, 0.0);  // cumulative[k]: power of bins 0..k-1
+  for (std::size_t k = 0; k < bins; ++k) {
+    double power = 0.0;
+    if (k == 0) power = double(s[0]) * s[0];
+    else if (2 * k == static_cast<std::size_t>(size)) power = double(s[size - 1]) * s[size - 1];
+    else power = 2.0 * (double(s[2 * k - 1]) * s[2 * k - 1] + double(s[2 * k]) * s[2 * k]);
+    cumulative[k + 1] = cumulative[k] + power;
+  }
+  const double norm = static_cast<double>(size) * static_cast<double>(frames);
+  const double bin_hz = static_cast<double>(rate_hz) / size;
+  const double sixth_octave = std::pow(2.0, 1.0 / 6.0);
+  std::vector<float> gains(bins, 1.0f);
+  for (std::size_t k = 0; k < bins; ++k) {
+    const std::size_t from = std::min(k, static_cast<std::size_t>(std::ceil(static_cast<double>(k) / sixth_octave)));
+    const std::size_t to = std::clamp(static_cast<std::size_t>(std::floor(static_cast<double>(k) * sixth_octave)), k, bins - 1);
+    const double band_power = (cumulative[to + 1] - cumulative[from]) / norm;
+    const double level_db_spl = options.full_scale_db_spl + 10.0 * std::log10(std::max(2.0 * band_power, 1e-30));
+    const double f = std::max(1.0, static_cast<double>(k) * bin_hz);
+    const double attenuation = recruited_attenuation_db(hearing_level_db(audiogram, f), f, level_db_spl, options.uncomfortable_level_db_hl);
+    gains[k] = static_cast<float>(std::pow(10.0, -attenuation / 20.0));
+  }
+  return gains;
+}
+
 /// CCS-packed spectrum of a real row (OpenCV's layout: Re0, Re1, Im1, ..., Re(N/2) for even N)
 /// times real gains per bin, then back to samples.
 std::vector<float> apply_gains(const cv::Mat& spectrum, const std::vector<float>& gains, std::size_t frames) {
@@ -66,7 +107,9 @@ std::vector<float> apply_gains(const cv::Mat& spectrum, const std::vector<float>
 
 }  // namespace
 
-Audio filter_hearing(const Audio& input, const HearingCapabilities& hearing) {
+Audio filter_hearing(const Audio& input, const HearingCapabilities& hearing) { return filter_hearing(input, hearing, HearingFilterOptions{}); }
+
+Audio filter_hearing(const Audio& input, const HearingCapabilities& hearing, const HearingFilterOptions& options) {
   if (input.channels.empty() || input.channels.size() > 2)
     throw std::invalid_argument("the hearing filter takes a mono or stereo sound, got " + std::to_string(input.channels.size()) + " channels");
   if (input.sample_rate_hz <= 0) throw std::invalid_argument("the sample rate must be > 0 Hz");
@@ -98,7 +141,10 @@ Audio filter_hearing(const Audio& input, const HearingCapabilities& hearing) {
   // one inverse transform, not two.
   const auto heard = [&](const cv::Mat& spectrum, const std::map<int, double>& audiogram, std::size_t channel) {
     if (audiogram.empty()) return input.channels[channel];
-    return apply_gains(spectrum, bin_gains(audiogram, size, input.sample_rate_hz), frames);
+    return apply_gains(spectrum,
+                       options.loudness_recruitment ? recruited_gains(spectrum, audiogram, size, input.sample_rate_hz, frames, options)
+                                                    : bin_gains(audiogram, size, input.sample_rate_hz),
+                       frames);
   };
   out.channels.push_back(heard(left, hearing.left_db_hl, 0));
   if (input.channels.size() == 1 && hearing.right_db_hl == hearing.left_db_hl) out.channels.push_back(out.channels.front());
