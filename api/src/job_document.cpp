@@ -131,6 +131,7 @@ sim::StudySpec make_study(const Job& job, const AssetResolver& assets) {
     user.gait = model.gait;
     user.look = model.look;
     user.vision = model.vision;
+    user.hearing = model.hearing;
     if (u < job.user_avatars.size() && job.user_avatars[u]) user.avatar = placement_of(*job.user_avatars[u]);
     try {
       user.skeleton = sim::build_user_skeleton(model);

@@ -164,6 +164,10 @@ json run_document(const sim::StudyResult& study, const sim::Skeleton& skeleton, 
   for (const sim::TargetSeen& v : r.visibility)
     visibility.push_back({{"object", v.object}, {"t", v.t_s}, {"eye", v.eye == sim::Eye::Left ? "left" : "right"}, {"target_pixels", v.target_pixels},
                           {"visible_share", v.visible_share}, {"michelson_contrast", v.michelson_contrast}});
+  json sounds = json::array();
+  for (const sim::SoundHeard& s : r.sounds)
+    sounds.push_back({{"sound", s.sound}, {"t", s.t_s}, {"left_sensation_level_db", s.left_sensation_level_db},
+                      {"right_sensation_level_db", s.right_sensation_level_db}, {"audible", s.audible}});
   return {{"user_model", ur.name},
           {"repetition", repetition},
           {"seed", ur.seeds.at(static_cast<std::size_t>(repetition))},
@@ -178,6 +182,7 @@ json run_document(const sim::StudyResult& study, const sim::Skeleton& skeleton, 
           {"planned_motions", r.planned_motions},
           {"grasps", grasps},
           {"visibility", visibility},
+          {"sounds", sounds},
           {"reference_arm", side_name(r.reference_arm)},
           {"placement", placement_to_json(ur.placement, ur.placement_overridden, skeleton)},
           {"tasks", tasks},

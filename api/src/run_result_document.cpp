@@ -198,6 +198,10 @@ json run_result_to_json(const sim::RunResult& r) {
   for (const sim::TargetSeen& v : r.visibility)
     visibility.push_back({{"object", v.object}, {"t", real(v.t_s)}, {"eye", v.eye == sim::Eye::Left ? "left" : "right"}, {"target_pixels", v.target_pixels},
                           {"visible_share", real(v.visible_share)}, {"michelson_contrast", real(v.michelson_contrast)}});
+  json sounds = json::array();
+  for (const sim::SoundHeard& s : r.sounds)
+    sounds.push_back({{"sound", s.sound}, {"t", real(s.t_s)}, {"left_sensation_level_db", real(s.left_sensation_level_db)},
+                      {"right_sensation_level_db", real(s.right_sensation_level_db)}, {"audible", s.audible}});
   return {{"succeeded", r.succeeded},
           {"end_reason", r.end_reason},
           {"level", r.level},
@@ -216,6 +220,7 @@ json run_result_to_json(const sim::RunResult& r) {
           {"planned_motions", r.planned_motions},
           {"grasps", std::move(grasps)},
           {"visibility", std::move(visibility)},
+          {"sounds", std::move(sounds)},
           {"notes", r.notes}};
 }
 
@@ -322,6 +327,21 @@ sim::RunResult run_result_from_json(const json& d) {
         s.visible_share = field(v, "visible_share", vi, real_of);
         s.michelson_contrast = field(v, "michelson_contrast", vi, real_of);
         r.visibility.push_back(std::move(s));
+      }
+      return 0;
+    });
+  if (d.contains("sounds"))
+    field(d, "sounds", p, [&](const json& a, const std::string& q) {
+      for (std::size_t i = 0; i < array_of(a, q).size(); ++i) {
+        const json& v = a[i];
+        const std::string si = pointer_append(q, i);
+        sim::SoundHeard s;
+        s.sound = field(v, "sound", si, string_of);
+        s.t_s = field(v, "t", si, real_of);
+        s.left_sensation_level_db = field(v, "left_sensation_level_db", si, real_of);
+        s.right_sensation_level_db = field(v, "right_sensation_level_db", si, real_of);
+        s.audible = field(v, "audible", si, bool_of);
+        r.sounds.push_back(std::move(s));
       }
       return 0;
     });

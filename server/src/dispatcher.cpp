@@ -3,6 +3,7 @@
 #include "crypto.hpp"
 #include "logger.hpp"
 #include "stored_study.hpp"
+#include "stream_message.hpp"
 
 #include "veritas/api/params_document.hpp"
 
@@ -21,7 +22,7 @@ std::int64_t now_ms() {
 Message make_message(std::string s) { return std::make_shared<const std::string>(std::move(s)); }
 
 std::string job_finished_message(const std::string& status) {
-  return json{{"type", "job_finished"}, {"status", status}}.dump();
+  return stream_message_text(json{{"type", "job_finished"}, {"status", status}});
 }
 }  // namespace
 
@@ -255,8 +256,8 @@ void Dispatcher::record_batch(std::vector<Record>& batch) {
           f.width = j.at("width").get<int>();
           f.height = j.at("height").get<int>();
           f.png = base64_decode(j.at("png").get<std::string>());
-          const std::string message = json{{"type", "frame"}, {"run", f.run}, {"frame_id", f.id}, {"t", f.t_s}, {"eye", f.eye},
-                                           {"url", "/api/v1/frames/" + f.id}}.dump();
+          const std::string message = stream_message_text(json{{"type", "frame"}, {"run", f.run}, {"frame_id", f.id}, {"t", f.t_s}, {"eye", f.eye},
+                                                               {"url", "/api/v1/frames/" + f.id}});
           events.push_back({0, f.job_id, f.run, "frame", message});
           messages.push_back(make_message(message));
           frames.push_back(std::move(f));
@@ -344,7 +345,7 @@ void Dispatcher::on_exit(const std::string& job_id, int run, const RunExit& exit
     o.document_json.clear();
     run_finished = {{"type", "run_finished"}, {"run", run}, {"outcome", "failure"}, {"duration_s", 0.0}, {"failure", failure}};
   }
-  o.run_finished_event_json = run_finished.dump();
+  o.run_finished_event_json = stream_message_text(run_finished);
   storage::FinishRunResult stored;
   try {
     hub_.publish_lifecycle(job_id, make_message(o.run_finished_event_json), [&] {

@@ -2,6 +2,7 @@
 
 #include "crypto.hpp"
 #include "logger.hpp"
+#include "stream_message.hpp"
 #include "websocket_session.hpp"
 
 #include "veritas/api/document_error.hpp"
@@ -192,7 +193,7 @@ bool HttpSession::upgrade_stream(Request& request, RequestContext& ctx) {
       const std::string status = current ? std::string(storage::job_status_name(current->status)) : "deleted";
       json hello = {{"type", "hello"}, {"job", job_id}, {"status", status}, {"bones", app.bone_names},
                     {"joints", app.joint_names}, {"objects", objects}};
-      replay.messages.push_back(std::make_shared<const std::string>(hello.dump()));
+      replay.messages.push_back(std::make_shared<const std::string>(stream_message_text(hello)));
       for (const auto& e : app.store->list_events(job_id)) replay.messages.push_back(std::make_shared<const std::string>(e.json));
       replay.job_ended = !current || storage::is_terminal(current->status);
       return replay;

@@ -4,6 +4,7 @@
 
 #include "crypto.hpp"
 #include "logger.hpp"
+#include "stream_message.hpp"
 #include "stored_study.hpp"
 
 #include "veritas/api/compare_document.hpp"
@@ -153,7 +154,7 @@ Response list_jobs(App& app, RequestContext& ctx) {
 Response cancel_job(App& app, RequestContext& ctx) {
   const std::string& id = ctx.param("id");
   storage::CancelResult result = storage::CancelResult::NotFound;
-  const std::string message = json{{"type", "job_finished"}, {"status", "cancelled"}}.dump();
+  const std::string message = stream_message_text(json{{"type", "job_finished"}, {"status", "cancelled"}});
   app.hub.publish_job_finished_if(id, [&]() -> std::optional<Message> {
     result = app.store->cancel_job(ctx.principal->scope(), id, now_ms(), message);
     if (result == storage::CancelResult::CancelledNow) return std::make_shared<const std::string>(message);

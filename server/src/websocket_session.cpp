@@ -1,6 +1,7 @@
 #include "websocket_session.hpp"
 
 #include "logger.hpp"
+#include "stream_message.hpp"
 
 #include <boost/asio/post.hpp>
 #include <nlohmann/json.hpp>
@@ -57,7 +58,7 @@ void WebSocketSession::on_read(beast::error_code ec, std::size_t) {
   } else {
     nlohmann::json e = {{"type", "error"},
                         {"message", "expected {\"type\":\"subscribe\",\"every_n_steps\":N} with N in [1, 1000000]"}};
-    enqueue(std::make_shared<const std::string>(e.dump()), false);
+    enqueue(std::make_shared<const std::string>(stream_message_text(e)), false);
   }
   read_next();
 }

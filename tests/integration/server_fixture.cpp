@@ -114,7 +114,9 @@ std::optional<json> StreamClient::next(double timeout_s) {
     closed_normally_ = ec == websocket::error::closed && ws_.reason().code == websocket::close_code::normal;
     return std::nullopt;
   }
-  return json::parse(beast::buffers_to_string(buffer_.data()));
+  const std::string text = beast::buffers_to_string(buffer_.data());
+  if (text.rfind("{\"type\":", 0) != 0) first_not_type_first_ = first_not_type_first_.empty() ? text.substr(0, 120) : first_not_type_first_;
+  return json::parse(text);
 }
 
 std::vector<json> StreamClient::read_all(double timeout_s) {

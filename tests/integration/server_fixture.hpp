@@ -72,12 +72,15 @@ class StreamClient {
   std::vector<nlohmann::json> read_all(double timeout_s = 300);
   void send(const nlohmann::json& message);
   bool closed_normally() const { return closed_normally_; }
+  /// The first message read whose text did not begin with "type" (CONTRACT §3), or empty.
+  const std::string& first_not_type_first() const { return first_not_type_first_; }
 
  private:
   boost::asio::io_context io_;
   boost::beast::websocket::stream<boost::beast::tcp_stream> ws_;
   boost::beast::flat_buffer buffer_;
   bool closed_normally_ = false;
+  std::string first_not_type_first_;
   bool closed_ = false;
 };
 

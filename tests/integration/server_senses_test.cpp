@@ -219,6 +219,7 @@ TEST_F(ServerSenses, AJobWithVisionStoresStreamsAndServesEachEyesFilteredFrames)
   const std::string id = submitted.json().at("id");
   StreamClient stream(server.port(), id, ServerProcess::kAliceKey);
   const std::vector<json> messages = stream.read_all();
+  EXPECT_EQ(stream.first_not_type_first(), "") << "every stream message has \"type\" first (CONTRACT §3)";
   const json job = wait_for_job(c, id);
   ASSERT_EQ(job["status"], "succeeded") << job.dump();
 

@@ -114,6 +114,14 @@ void expect_same(const sim::RunResult& a, const sim::RunResult& b) {
     EXPECT_TRUE(same_bits(a.visibility[i].visible_share, b.visibility[i].visible_share));
     EXPECT_TRUE(same_bits(a.visibility[i].michelson_contrast, b.visibility[i].michelson_contrast));
   }
+  ASSERT_EQ(a.sounds.size(), b.sounds.size());
+  for (std::size_t i = 0; i < a.sounds.size(); ++i) {
+    EXPECT_EQ(a.sounds[i].sound, b.sounds[i].sound);
+    EXPECT_TRUE(same_bits(a.sounds[i].t_s, b.sounds[i].t_s));
+    EXPECT_TRUE(same_bits(a.sounds[i].left_sensation_level_db, b.sounds[i].left_sensation_level_db));
+    EXPECT_TRUE(same_bits(a.sounds[i].right_sensation_level_db, b.sounds[i].right_sensation_level_db));
+    EXPECT_EQ(a.sounds[i].audible, b.sounds[i].audible);
+  }
   EXPECT_EQ(a.notes, b.notes);
 }
 
@@ -232,6 +240,7 @@ TEST(RunResultDocument, OptionalsNonFiniteValuesAndEverySideSurvive) {
   r.grasps.push_back({"bar", "bar/front", "power", 7, 0.0123456789, 2.25});
   r.grasps.push_back({"cup \"handle\"", "cup/rim", "pinch", 0, 0.0, 0.0});
   r.visibility.push_back({"handle", 1.25, sim::Eye::Right, 314, 0.3333333333333333, 0.125});
+  r.sounds.push_back({"chime", 0.5, 12.25, -3.5, true});
   r.notes = {"note"};
   for (sim::Side side : {sim::Side::Center, sim::Side::Left, sim::Side::Right}) {
     r.reference_arm = side;

@@ -18,6 +18,7 @@
 #include "veritas/sim/rng.hpp"
 #include "veritas/sim/scene.hpp"
 #include "veritas/sim/scene_grasp.hpp"
+#include "veritas/sim/scene_sound.hpp"
 #include "veritas/sim/scene_validation.hpp"
 #include "veritas/sim/study.hpp"
 #include "veritas/sim/target_visibility.hpp"
@@ -280,6 +281,11 @@ std::vector<SimulationError> simulation_errors(const RunSetup& setup) {
         if (c.type == C::DistanceAverage_EndEffectorsFromPoiSet_GreaterThan || c.type == C::DistanceAverage_EndEffectorsFromPoiSet_LessThan)
           check_chain_and_set(cf, c.ik_chain, c.poi_set);
         if (c.type == C::DofValue_GreaterThan || c.type == C::DofValue_LessThan) check_dof(cf, c.dof_chain, c.dof_index, nullptr);
+        if (c.type == C::SoundAudible && find_sound(scene, c.sound) == nullptr) {
+          std::string names;
+          for (const SoundDescription& s : scene.sounds) names += (names.empty() ? "" : ", ") + s.name;
+          errors.emplace_back(cf + "/sound", "\"" + c.sound + "\" is not a sound of the scene (scene.sounds: " + (names.empty() ? "none" : names) + ")");
+        }
         if (c.type == C::TargetVisible_GreaterThan) {
           if (find_object(c.object) == nullptr)
             errors.emplace_back(cf + "/object", "\"" + c.object + "\" is not an object of the scene (objects: " +
@@ -444,6 +450,7 @@ struct Simulation::State : TaskEnvironment {
   /// the first measure) and the last measure per target.
   std::optional<EyeScene> eye_scene;
   std::map<std::string, TargetSeen> seen;
+  std::map<std::string, SoundHeard> heard;  // SoundAudible's last answer per sound
   std::vector<ExternalLoad> level1_loads;      // this step's, reused
   // add_chain_loads' scratch (it runs every step of a level-1 push or pull).
   mutable std::vector<MinMaxTerm> minmax_terms;
@@ -841,6 +848,16 @@ struct Simulation::State : TaskEnvironment {
   }
 
   std::string grasp_failure() override { return grasp_failed; }
+
+  /// The scene sound at the ears where the head is now (free-field spherical spreading from its
+  /// source), against each ear's threshold: heard when at least one ear hears it.
+  std::pair<bool, double> sound_audible(const std::string& sound) override {
+    const SoundDescription* s = find_sound(setup.scene, sound);
+    if (s == nullptr) return {false, 0.0};
+    const ToneAudibility a = scene_sound_audibility(setup.hearing, *s, *scene, skeleton, current);
+    heard[sound] = {sound, now(), a.left.sensation_level_db, a.right.sensation_level_db, a.either()};
+    return {a.either(), std::max(a.left.sensation_level_db, a.right.sensation_level_db)};
+  }
 
   std::array<LineOfSight, 2> sights() const {
     const EyeGeometry eyes = EyeGeometry::of(skeleton);
@@ -1562,6 +1579,7 @@ struct Simulation::State : TaskEnvironment {
     r.planned_motions = planned_motions;
     r.grasps = grasps;
     for (const auto& [name, s] : seen) r.visibility.push_back(s);
+    for (const auto& [name, s] : heard) r.sounds.push_back(s);
     if (level >= 1 && !planning)
       r.notes.push_back(setup.params.planner ? "collision avoidance is off (params.collision.avoidance.enabled): reaches go straight between IK key postures"
                                              : "params.planner is none: reaches go straight between IK key postures");

@@ -27,6 +27,7 @@ RunSetup run_setup(const StudySpec& spec, int user_index, int repetition) {
   r.gait = user.gait;
   r.look = user.look;
   r.vision = user.vision;
+  r.hearing = user.hearing;
   r.params = spec.params;
   r.params.seed = run_seed(spec.params.seed, user_index, repetition);
   return r;

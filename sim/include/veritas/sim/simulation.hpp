@@ -90,6 +90,7 @@ struct RunSetup {
   GaitCapabilities gait;  ///< the user model's (the walk action's steps and cadence)
   LookCapabilities look;  ///< the user model's (the LookAt module's head and eye velocities)
   VisionCapabilities vision;  ///< the user model's (the LookAt module's field of view, the eye views' filters)
+  HearingCapabilities hearing;  ///< the user model's (SoundAudible)
   SimulationParameters params;
   /// Renders the eye views that TargetVisible_GreaterThan measures (the worker's or veritas-sim's
   /// EyeRenderer); not owned, outlives the run. None: a run that measures visibility is refused.
@@ -140,6 +141,17 @@ struct TargetSeen {
   bool operator==(const TargetSeen&) const = default;
 };
 
+/// The last answer to whether a scene sound is heard (SoundAudible; scene_sound.hpp): each ear's
+/// level above its threshold (dB; negative: below).
+struct SoundHeard {
+  std::string sound;
+  double t_s = 0.0;
+  double left_sensation_level_db = 0.0;
+  double right_sensation_level_db = 0.0;
+  bool audible = false;  ///< to at least one ear
+  bool operator==(const SoundHeard&) const = default;
+};
+
 struct RunResult {
   bool succeeded = false;
   /// "completed", "task_failed", "max_sim_time" or "physics_instability".
@@ -160,6 +172,7 @@ struct RunResult {
   int planned_motions = 0;          ///< reaches the motion planner planned
   std::vector<PlannedGrasp> grasps; ///< the grips planned grasps chose, in order
   std::vector<TargetSeen> visibility;  ///< per target measured, the last measure (by object name)
+  std::vector<SoundHeard> sounds;      ///< per scene sound a SoundAudible asked about, the last answer (by name)
   std::vector<std::string> notes;
 };
 

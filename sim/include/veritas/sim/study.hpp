@@ -27,6 +27,7 @@ struct StudyUser {
   GaitCapabilities gait;
   LookCapabilities look;
   VisionCapabilities vision;
+  HearingCapabilities hearing;
   /// The user's own placement (its avatar overrides already merged over the job's, whole); none:
   /// the job's, StudySpec::avatar.
   std::optional<AvatarPlacement> avatar;
