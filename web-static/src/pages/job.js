@@ -1,12 +1,14 @@
 // #/jobs/{id}: the job's state and progress; while it runs, the 3D view driven by the WebSocket
 // step stream and the task tree as its states change; when it has finished, the results: per
 // user model success and durations, the five metrics at the six body locations (charts with their
-// tables), the failures with their reasons, the runs, and CSV and BVH downloads.
+// tables), the failures with their reasons, the runs, and CSV and BVH downloads. A job that
+// records eye frames shows the latest of each eye live, and a gallery of a chosen run's frames.
 import { api, download, streamUrl } from '../api.js';
 import { announce, clear, fmt, h, pct, progressBar, statusBadge, updateProgress } from '../dom.js';
 import { METRICS, metricFigure, seriesFigure } from '../charts.js';
 import { SceneView } from '../scene3d.js';
 import { parseBvh, poseAt } from '../bvh.js';
+import { LiveEyes, framesGallery, noFramesNote, recordsFrames } from '../eyes.js';
 
 const terminal = (s) => s === 'succeeded' || s === 'failed' || s === 'cancelled';
 const STATE_SYMBOL = { NotStarted: '○', Running: '▶', Succeeded: '✓', Failed: '✗' };
@@ -159,9 +161,21 @@ export async function jobPage({ root, onCleanup }, id) {
   const runSelect = h('select', { id: 'tree-run' }, h('option', { value: '' }, 'the run streaming now'));
   runSelect.addEventListener('change', () => { shownRun = runSelect.value === '' ? null : Number(runSelect.value); drawTree(); });
   const treeBox = h('div', { class: 'task-tree', id: 'task-tree', 'aria-live': 'polite', 'aria-relevant': 'all' });
+  // What the user sees: the latest eye frames of the tree's run, else of the latest run with frames.
+  const reps = Number.isInteger(spec?.params?.repetitions) ? spec.params.repetitions : 1;
+  const userOf = (run) => {
+    if (runNames.has(run)) return runNames.get(run);
+    const u = spec?.user_models?.[Math.floor(run / reps)];
+    return typeof u === 'string' ? u.replace(/^preset:/, '') : (u?.name ?? u?.preset ?? '');
+  };
+  const liveEyes = recordsFrames(spec)
+    ? new LiveEyes({ userOf, eyes: spec.params.vision.eyes ?? 'both', runToShow: (withFrames, latest) => { const r = treeRun(); return r !== null && withFrames.has(r) ? r : latest; } })
+    : null;
+  if (liveEyes) onCleanup(() => liveEyes.dispose());
   function runLabel(run) { return `Run ${run}${runNames.has(run) ? ` · ${runNames.get(run)}` : ''}`; }
   function drawTree() {
     const run = treeRun();
+    liveEyes?.update();
     treeBox.dataset.run = run === null ? '' : String(run);
     clear(treeBox).append(run === null || !tasks.has(run)
       ? h('p', { class: 'help' }, 'No task has started yet.')
@@ -189,7 +203,11 @@ export async function jobPage({ root, onCleanup }, id) {
       h('h2', { id: 'live-heading' }, 'Live view'),
       h('div', { class: 'live-grid' },
         h('div', { class: 'view' }, canvas, viewCaption, viewButtons, replayBox),
-        h('div', { class: 'tree' }, h('h3', {}, 'Task tree'),
+        h('div', { class: 'tree' },
+          h('section', { class: 'eyes', 'aria-labelledby': 'eyes-heading' },
+            h('h3', { id: 'eyes-heading' }, 'What the user sees'),
+            liveEyes ? liveEyes.element : noFramesNote()),
+          h('h3', {}, 'Task tree'),
           h('label', { for: 'tree-run' }, 'Show the tasks of '), runSelect, treeBox))),
     results);
 
@@ -277,6 +295,7 @@ export async function jobPage({ root, onCleanup }, id) {
       try { m = JSON.parse(ev.data); } catch { return; }
       if (m.type === 'hello') view.setOrder(m);
       else if (m.type === 'step') queueStep(m.run, m);
+      else if (m.type === 'frame') liveEyes?.add(m);
       else if (m.type === 'task') {
         if (!tasks.has(m.run)) tasks.set(m.run, new Map());
         tasks.get(m.run).set(m.task, { state: m.state, t: m.t, message: m.message });
@@ -346,6 +365,7 @@ export async function jobPage({ root, onCleanup }, id) {
       summary.level === 0 ? null : METRICS.map((m) => metricFigure(m, users.map((u) => ({ name: u.name, values: u.body_locations })),
         { id: `table-${m.key}`, caption: `${m.label} by body location and user model` })),
       timeSeries(runs),
+      gallery(runs),
       h('h3', {}, 'Runs'),
       h('table', { class: 'data', id: 'runs' },
         h('caption', {}, 'Every run, with its outcome and failure'),
@@ -357,6 +377,17 @@ export async function jobPage({ root, onCleanup }, id) {
           h('td', {}, h('a', { href: `/api/v1/jobs/${id}/runs/${r.run}/motion.bvh`, onclick: (e) => { e.preventDefault(); download(`/jobs/${id}/runs/${r.run}/motion.bvh`, `${job.name}-run${r.run}.bvh`); } }, `BVH of run ${r.run}`))))))));
     performance.mark('veritas:results-in-page');
     announce('Results loaded.');
+  }
+
+  // The frames gallery of a chosen run (loaded when asked for), or why there is none.
+  function gallery(runs) {
+    if (!recordsFrames(spec)) {
+      return h('section', { 'aria-labelledby': 'frames-heading', id: 'frames' },
+        h('h3', { id: 'frames-heading' }, 'What the user saw'), noFramesNote());
+    }
+    const g = framesGallery({ jobId: id, runs, userOf });
+    onCleanup(() => g.dispose());
+    return g.element;
   }
 
   // A chosen joint's angle and torque over a chosen run (GET .../runs/{run}/timeseries).
