@@ -1,5 +1,5 @@
 // #/submit: a job spec from a bundled example, a previous job, a file or pasted text; the form's
-// fields (name, user-model presets, level, repetitions, planner) edit that spec, and what is sent
+// fields (name, user-model presets, level, repetitions, planner, eye frames) edit that spec, and what is sent
 // is exactly the spec text. The API's validation errors appear next to the field each JSON pointer
 // names, and all of them in a list at the top.
 import { api, ApiError } from '../api.js';
@@ -32,6 +32,17 @@ export async function submitPage({ root, query }) {
   const repsInput = h('input', { id: 'repetitions', type: 'number', min: '1', step: '1', inputmode: 'numeric', 'aria-describedby': 'repetitions-help repetitions-error' });
   const plannerSelect = h('select', { id: 'planner', 'aria-describedby': 'planner-error' },
     h('option', { value: '' }, '— as in the spec —'), PLANNERS.map((p) => h('option', { value: p }, p)));
+  // Eye frames: params.vision (docs/senses.md, "Frames"); the interval in seconds of simulated time.
+  const visionBox = h('input', { type: 'checkbox', id: 'vision', 'aria-describedby': 'vision-help' });
+  const framesEvery = h('input', { id: 'frames_every', type: 'number', min: '0.01', step: 'any', value: '1', inputmode: 'decimal', disabled: true,
+    'aria-describedby': 'frames_every-help frames_every-error' });
+  const visionField = h('fieldset', { class: 'field', dataset: { field: 'frames_every' } },
+    h('legend', {}, 'Eye frames'),
+    h('div', { class: 'check' }, visionBox, h('label', { for: 'vision' }, 'Record what the user sees')),
+    h('p', { class: 'help', id: 'vision-help' }, 'Each eye\'s view through the user\'s vision, stored as images (320 × 240 unless the spec\'s params.vision says otherwise).'),
+    h('label', { for: 'frames_every' }, 'Every (seconds of simulated time)'), framesEvery,
+    h('p', { class: 'help', id: 'frames_every-help' }, 'More often means more images to render and store.'),
+    h('p', { class: 'field-error', id: 'frames_every-error' }));
   const presetBoxes = presets.presets.map((p) => {
     const id = `preset-${p.name}`;
     return h('div', { class: 'check' }, h('input', { type: 'checkbox', id, value: p.name, dataset: { preset: p.name } }),
@@ -63,6 +74,7 @@ export async function submitPage({ root, query }) {
         field('level', 'Simulation level', levelSelect, 'Level 1 is quick; level 2 simulates forces.'),
         field('repetitions', 'Repetitions per user model', repsInput, 'Runs = user models × repetitions.'),
         field('planner', 'Motion planner', plannerSelect)),
+      visionField,
       presetsSet),
     h('section', { class: 'card', 'aria-labelledby': 'spec-heading' },
       h('h2', { id: 'spec-heading' }, '3. The job spec'),
@@ -82,6 +94,10 @@ export async function submitPage({ root, query }) {
     levelSelect.value = [0, 1, 2].includes(p.level) ? String(p.level) : '';
     repsInput.value = Number.isInteger(p.repetitions) ? String(p.repetitions) : '';
     plannerSelect.value = PLANNERS.includes(p.planner) ? p.planner : '';
+    const v = p.vision && typeof p.vision === 'object' ? p.vision : null;
+    visionBox.checked = !!v && (v.frames_every_s ?? 1) > 0;
+    if (visionBox.checked) framesEvery.value = String(v.frames_every_s ?? 1);
+    framesEvery.disabled = !visionBox.checked;
     const used = new Set((spec.user_models ?? []).map(presetOf).filter(Boolean));
     for (const box of form.querySelectorAll('[data-preset]')) box.checked = used.has(box.dataset.preset);
   }
@@ -93,6 +109,15 @@ export async function submitPage({ root, query }) {
     if (levelSelect.value !== '') spec.params.level = Number(levelSelect.value);
     if (repsInput.value !== '') spec.params.repetitions = Number(repsInput.value);
     if (plannerSelect.value !== '') spec.params.planner = plannerSelect.value;
+    framesEvery.disabled = !visionBox.checked;
+    if (visionBox.checked) {
+      // The field's text as typed (a bad number is the API's to refuse, at its pointer).
+      const every = framesEvery.value.trim() === '' ? 1 : Number(framesEvery.value);
+      const had = spec.params.vision && typeof spec.params.vision === 'object' ? spec.params.vision : {};
+      spec.params.vision = { ...had, frames_every_s: Number.isFinite(every) ? every : framesEvery.value };
+    } else {
+      delete spec.params.vision;
+    }
     // In the spec's order: a checked preset stays (with its own avatar, if it has one), an
     // unchecked one goes, user models of one's own stay; newly checked presets come last.
     const checked = new Set([...form.querySelectorAll('[data-preset]')].filter((b) => b.checked).map((b) => b.dataset.preset));
@@ -103,7 +128,7 @@ export async function submitPage({ root, query }) {
   }
   function setSpec(spec) { specArea.value = JSON.stringify(spec, null, 2); fromSpec(); clearErrors(); }
 
-  for (const el of [nameInput, levelSelect, repsInput, plannerSelect]) el.addEventListener('change', toSpec);
+  for (const el of [nameInput, levelSelect, repsInput, plannerSelect, visionBox, framesEvery]) el.addEventListener('change', toSpec);
   for (const el of form.querySelectorAll('[data-preset]')) el.addEventListener('change', toSpec);
   specArea.addEventListener('change', fromSpec);
   exampleSelect.addEventListener('change', async () => {
@@ -137,6 +162,7 @@ export async function submitPage({ root, query }) {
     if (pointer === '/params/level' || pointer.startsWith('/params/level/')) return 'level';
     if (pointer === '/params/repetitions') return 'repetitions';
     if (pointer === '/params/planner') return 'planner';
+    if (pointer === '/params/vision' || pointer === '/params/vision/frames_every_s') return 'frames_every';
     if (pointer === '/user_models' || /^\/user_models\/\d+$/.test(pointer)) return 'user_models';
     return 'spec';
   }
