@@ -92,12 +92,21 @@ page.on('console', (m) => {
   else consoleErrors.push(`${page.url()}: ${m.text()}`);
 });
 page.on('pageerror', (e) => consoleErrors.push(`${page.url()}: ${e.message}`));
-// The step messages the page receives, per job (to check the replay's poses against the stream).
+// The step messages the page receives, per job (to check the replay's poses against the stream),
+// and the eye-frame messages.
 const streamed = new Map();
+const frameMessages = new Map();
 page.on('websocket', (ws) => {
   const job = /jobs\/([0-9a-f]+)\/stream/.exec(ws.url())?.[1];
   ws.on('framereceived', (f) => {
-    if (typeof f.payload !== 'string' || !f.payload.startsWith('{"type":"step"')) return;
+    if (typeof f.payload !== 'string') return;
+    if (!f.payload.startsWith('{"type":"step"')) {
+      const m = JSON.parse(f.payload);  // a frame message's members come in any order
+      if (m.type !== 'frame') return;
+      if (!frameMessages.has(job)) frameMessages.set(job, []);
+      frameMessages.get(job).push(m);
+      return;
+    }
     if (!streamed.has(job)) streamed.set(job, []);
     streamed.get(job).push(JSON.parse(f.payload));
   });
@@ -208,6 +217,8 @@ try {
   await page.waitForSelector('.job-head .progress[aria-valuenow="100"]', { timeout: 120000 });
   check((await page.textContent('.job-head .progress-text')).trim() === '100 %', 'the progress bar shows 100 %');
   await page.waitForSelector('#results table#user-summary', { timeout: 30000 });
+  check(await page.$('#eyes-live') === null && (await page.textContent('section.eyes')).includes('records no eye frames')
+    && (await page.textContent('#frames')).includes('"vision"'), 'a job without params.vision says it records no eye frames, and how to ask for them');
   await page.selectOption('#tree-run', '0');
   const rootState = await page.getAttribute('#task-tree > div > ul > li', 'data-state');
   check(rootState === 'Succeeded', 'the task tree of run 0 ends Succeeded', rootState);
@@ -328,6 +339,71 @@ try {
   await page.click('#comparison details > summary');
   await page.waitForSelector('#comparison details[open] figure.metric canvas');
   await audit('compare');
+
+  // Eye frames: asked for on the Submit page (tiny frames every 0.1 s of a 3.5 s run, two users);
+  // the live panel shows each eye's latest frame, the gallery a run's stored frames.
+  await page.goto(`${base}/#/submit`);
+  await page.waitForSelector('#example option[value="workplace-drawer-above"]', { state: 'attached' });
+  const seeing = await small('workplace-drawer-above');
+  seeing.name = 'eye-frames';
+  seeing.user_models = ['preset:fully-capable', 'preset:protanopia'];
+  seeing.params.max_sim_time_s = 10;  // under the server's frames-per-run limit at 0.1 s
+  seeing.params.vision = { frames_every_s: 0, width: 32, height: 24 };  // 0: none, until asked for below
+  await page.fill('#spec', JSON.stringify(seeing, null, 2));
+  await page.dispatchEvent('#spec', 'change');
+  check(!(await page.isChecked('#vision')) && await page.isDisabled('#frames_every'), 'frames_every_s 0 leaves "Record what the user sees" unchecked');
+  await page.check('#vision');
+  await page.fill('#frames_every', '0.1');
+  await page.dispatchEvent('#frames_every', 'change');
+  const visionSent = JSON.parse(await page.inputValue('#spec')).params.vision;
+  check(JSON.stringify(visionSent) === JSON.stringify({ frames_every_s: 0.1, width: 32, height: 24 }),
+    '"Record what the user sees" and its interval edit params.vision, keeping its size', JSON.stringify(visionSent));
+  await page.click('#submit-job');
+  await page.waitForURL(/#\/jobs\/[0-9a-f]+$/);
+  const seeId = page.url().split('/').pop();
+  await page.waitForFunction(() => [...document.querySelectorAll('#eyes-live img')].filter((i) => !i.hidden && i.complete && i.naturalWidth > 0).length === 2, null, { timeout: 60000 });
+  const whileStatus = (await page.textContent('.job-head .badge')).trim();
+  const live = await page.$$eval('#eyes-live img', (imgs) => imgs.map((i) => ({ eye: i.dataset.eye, alt: i.alt, frame: i.dataset.frame, w: i.naturalWidth, src: i.src })));
+  check(live.length === 2 && live.every((i) => i.w === 32 && i.src.startsWith('blob:')), `the live panel shows both eyes' frames through object URLs (job ${whileStatus} then)`, JSON.stringify(live));
+  check(live.every((i) => new RegExp(`^${i.eye === 'left' ? 'Left' : 'Right'} eye of (fully-capable|protanopia) at \\d+\\.\\d+ s, through the user's vision$`).test(i.alt)),
+    'each live frame\'s alt text names the eye, the user model and the time', live.map((i) => i.alt).join(' | '));
+  await page.waitForSelector('#results table#user-summary', { timeout: 60000 });
+  // Once the job has ended, the panel shows the latest frame of each eye of the run it shows.
+  const seeRun = Number(await page.getAttribute('#eyes-live', 'data-run'));
+  const messages = (frameMessages.get(seeId) ?? []).filter((m) => m.run === seeRun);
+  const lastOf = (eye) => messages.filter((m) => m.eye === eye).reduce((a, m) => (a && a.t >= m.t ? a : m), null);
+  await page.waitForFunction(([l, r]) => document.querySelector('#eyes-live img[data-eye="left"]').dataset.frame === l
+    && document.querySelector('#eyes-live img[data-eye="right"]').dataset.frame === r, [lastOf('left')?.frame_id, lastOf('right')?.frame_id], { timeout: 10000 })
+    .then(() => check(true, `the live panel ends on run ${seeRun}'s last frame message of each eye (${messages.length} frame messages)`),
+      () => check(false, 'the live panel ends on the run\'s last frame message of each eye', JSON.stringify({ seeRun, messages: messages.length })));
+  // The gallery: run 1 (the protanope), 40 thumbnails at first, left and right per time.
+  const stored = await apiGet(`/jobs/${seeId}/runs/1/frames`);
+  await page.selectOption('#frames-run', '1');
+  await page.click('#frames-show');
+  await page.waitForSelector('#frames-list[data-run="1"] img');
+  const galleryIds = () => page.$$eval('#frames-list img', (imgs) => imgs.map((i) => i.dataset.frame));
+  const order = [...stored].sort((a, b) => a.t - b.t || (a.eye === 'left' ? -1 : 1)).map((f) => f.id);
+  check(stored.length > 40 && Number(await page.getAttribute('#frames-list', 'data-count')) === stored.length, `the gallery counts the run's ${stored.length} stored frames`);
+  check(JSON.stringify(await galleryIds()) === JSON.stringify(order.slice(0, 40)), 'the gallery shows the first 40, in time order, left before right');
+  await page.click('#frames-more');
+  await page.waitForFunction((n) => document.querySelectorAll('#frames-list img').length === n, stored.length, { timeout: 10000 });
+  check(JSON.stringify(await galleryIds()) === JSON.stringify(order) && await page.isHidden('#frames-more'), '"Show more" shows the rest, and then no more');
+  await page.waitForFunction(() => [...document.querySelectorAll('#frames-list img')].every((i) => i.complete && i.naturalWidth > 0), null, { timeout: 20000 });
+  const decoded = await page.$$eval('#frames-list img', (imgs) => imgs.map((i) => ({ id: i.dataset.frame, w: i.naturalWidth, h: i.naturalHeight, alt: i.alt })));
+  const byId = new Map(stored.map((f) => [f.id, f]));
+  check(decoded.every((d) => d.w === byId.get(d.id).width && d.h === byId.get(d.id).height), 'every gallery image decodes at its frame\'s size', JSON.stringify(decoded.slice(0, 2)));
+  check(decoded.every((d) => d.alt.includes('of protanopia at ')), 'the gallery\'s alt texts name the run\'s user model', decoded[0]?.alt);
+  // Enter on a thumbnail opens it larger; Escape closes it and gives the focus back.
+  await page.focus('#frames-list button.frame-thumb');
+  await page.keyboard.press('Enter');
+  await page.waitForSelector('#frame-dialog[open]');
+  const firstSrc = await page.getAttribute('#frames-list img', 'src');
+  check(await page.getAttribute('#frame-dialog img', 'src') === firstSrc && (await page.textContent('#frame-dialog-caption')).startsWith('Left eye of protanopia at 0.0 s'),
+    'Enter on a thumbnail opens it larger, with its caption');
+  await page.keyboard.press('Escape');
+  await page.waitForSelector('#frame-dialog:not([open])', { state: 'attached' });
+  check(await page.evaluate(() => document.activeElement?.matches('#frames-list button.frame-thumb')), 'closing the larger frame gives the focus back to its thumbnail');
+  await audit('job-frames');
 
   // The jobs list: live, with progress bars and actions.
   await page.goto(`${base}/#/jobs`);
