@@ -96,12 +96,14 @@ page.on('pageerror', (e) => consoleErrors.push(`${page.url()}: ${e.message}`));
 // and the eye-frame messages.
 const streamed = new Map();
 const frameMessages = new Map();
+const helloStatus = new Map();  // the job's status when the page's stream connected
 page.on('websocket', (ws) => {
   const job = /jobs\/([0-9a-f]+)\/stream/.exec(ws.url())?.[1];
   ws.on('framereceived', (f) => {
     if (typeof f.payload !== 'string') return;
     if (!f.payload.startsWith('{"type":"step"')) {
       const m = JSON.parse(f.payload);  // a frame message's members come in any order
+      if (m.type === 'hello' && !helloStatus.has(job)) helloStatus.set(job, m.status);
       if (m.type !== 'frame') return;
       if (!frameMessages.has(job)) frameMessages.set(job, []);
       frameMessages.get(job).push(m);
@@ -358,13 +360,24 @@ try {
   const visionSent = JSON.parse(await page.inputValue('#spec')).params.vision;
   check(JSON.stringify(visionSent) === JSON.stringify({ frames_every_s: 0.1, width: 32, height: 24 }),
     '"Record what the user sees" and its interval edit params.vision, keeping its size', JSON.stringify(visionSent));
+  // A level-2 run ahead in the one worker's queue (about a second), so that the page is open
+  // before the frames are rendered and receives them live rather than replayed.
+  const aheadOfFrames = await small('automotive-handle', 2);
+  aheadOfFrames.name = 'ahead-of-frames';
+  aheadOfFrames.user_models = [aheadOfFrames.user_models[0]];
+  await apiPost('/jobs', aheadOfFrames);
   await page.click('#submit-job');
   await page.waitForURL(/#\/jobs\/[0-9a-f]+$/);
   const seeId = page.url().split('/').pop();
-  await page.waitForFunction(() => [...document.querySelectorAll('#eyes-live img')].filter((i) => !i.hidden && i.complete && i.naturalWidth > 0).length === 2, null, { timeout: 60000 });
-  const whileStatus = (await page.textContent('.job-head .badge')).trim();
-  const live = await page.$$eval('#eyes-live img', (imgs) => imgs.map((i) => ({ eye: i.dataset.eye, alt: i.alt, frame: i.dataset.frame, w: i.naturalWidth, src: i.src })));
-  check(live.length === 2 && live.every((i) => i.w === 32 && i.src.startsWith('blob:')), `the live panel shows both eyes' frames through object URLs (job ${whileStatus} then)`, JSON.stringify(live));
+  // Read in the same evaluation that sees both decoded: while the job runs, the next may follow.
+  const live = await (await page.waitForFunction(() => {
+    const imgs = [...document.querySelectorAll('#eyes-live img')];
+    if (imgs.filter((i) => !i.hidden && i.complete && i.naturalWidth > 0).length !== 2) return null;
+    return imgs.map((i) => ({ eye: i.dataset.eye, alt: i.alt, frame: i.dataset.frame, w: i.naturalWidth, src: i.src }));
+  }, null, { timeout: 60000 })).jsonValue();
+  const connectedWhile = helloStatus.get(seeId);
+  check(live.length === 2 && live.every((i) => i.w === 32 && i.src.startsWith('blob:')), 'the live panel shows both eyes\' frames through object URLs', JSON.stringify(live));
+  check(connectedWhile === 'queued' || connectedWhile === 'running', `the page's stream connected before the job ended (${connectedWhile}): the frames came live`);
   check(live.every((i) => new RegExp(`^${i.eye === 'left' ? 'Left' : 'Right'} eye of (fully-capable|protanopia) at \\d+\\.\\d+ s, through the user's vision$`).test(i.alt)),
     'each live frame\'s alt text names the eye, the user model and the time', live.map((i) => i.alt).join(' | '));
   await page.waitForSelector('#results table#user-summary', { timeout: 60000 });

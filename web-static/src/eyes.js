@@ -109,6 +109,10 @@ export class LiveEyes {
     const frame = e.want;
     try {
       const url = await this.urls.get(frame.id);
+      // Decoded before it replaces the shown frame, so that the panel never flashes empty.
+      const next = new Image();
+      next.src = url;
+      await next.decode();
       if (this.disposed) return;
       const previous = e.shown;
       e.img.src = url;
