@@ -144,7 +144,8 @@ const PAGE = 40;   // thumbnails shown at once; "Show more" adds as many again
 export function framesGallery({ jobId, runs, userOf }) {
   const urls = new FrameUrls();
   const runChoice = h('select', { id: 'frames-run' }, runs.map((r) => h('option', { value: String(r.run) }, `Run ${r.run} · ${r.user_model}`)));
-  const out = h('div', { id: 'frames-out', 'aria-live': 'polite' });
+  // Not a live region (40 images read out at once): the count says what was shown.
+  const out = h('div', { id: 'frames-out' });
   const bigImage = h('img', { class: 'eye-frame large', alt: '' });
   const bigCaption = h('p', { id: 'frame-dialog-caption' });
   const dialog = h('dialog', { class: 'frame-dialog', id: 'frame-dialog', 'aria-labelledby': 'frame-dialog-caption' },
@@ -230,7 +231,7 @@ export function framesGallery({ jobId, runs, userOf }) {
       more.textContent = `Show more (${left} more frame${left === 1 ? '' : 's'})`;
       fetchAll(queue, gen);
     }
-    const count = h('p', { class: 'help', id: 'frames-count' });
+    const count = h('p', { class: 'help', id: 'frames-count', role: 'status' });
     function announceCount() { count.textContent = `Run ${run}${user ? ` · ${user}` : ''}: ${frames.length} frame${frames.length === 1 ? '' : 's'} at ${times.length} time${times.length === 1 ? '' : 's'}; ${shownFrames} shown.`; }
     more.addEventListener('click', () => {
       const first = list.children.length;
