@@ -96,6 +96,7 @@ sim::StudySpec make_study(const Job& job, const AssetResolver& assets) {
     f.every_s = v.frames_every_s;
     f.size.width_px = v.width;
     f.size.height_px = v.height;
+    f.size.horizontal_fov_deg = v.fov_deg;
     f.left = v.eyes != Eyes::Right;
     f.right = v.eyes != Eyes::Left;
     s.frames = f;

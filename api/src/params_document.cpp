@@ -66,7 +66,7 @@ bool RunParams::operator==(const RunParams& o) const {
   return same_collision && level == o.level && time_step_s == o.time_step_s && repetitions == o.repetitions && seed == o.seed &&
          max_sim_time_s == o.max_sim_time_s && planner == o.planner && stream.every_n_steps == o.stream.every_n_steps &&
          vision.frames_every_s == o.vision.frames_every_s && vision.width == o.vision.width && vision.height == o.vision.height &&
-         vision.eyes == o.vision.eyes && record.timeseries_every_n_steps == o.record.timeseries_every_n_steps;
+         vision.eyes == o.vision.eyes && vision.fov_deg == o.vision.fov_deg && record.timeseries_every_n_steps == o.record.timeseries_every_n_steps;
 }
 
 RunParams parse_params(const json& document, const std::string& base, ErrorCollector& errors) {
@@ -85,10 +85,11 @@ RunParams parse_params(const json& document, const std::string& base, ErrorColle
   if (const json* s = r.find("stream")) integer(ObjectReader(*s, r.pointer("stream"), errors, {"every_n_steps"}), "every_n_steps",
                                                 p.stream.every_n_steps, 1, 1000000);
   if (const json* v = r.find("vision")) {
-    const ObjectReader vr(*v, r.pointer("vision"), errors, {"frames_every_s", "width", "height", "eyes"});
+    const ObjectReader vr(*v, r.pointer("vision"), errors, {"frames_every_s", "width", "height", "fov_deg", "eyes"});
     vr.number("frames_every_s", p.vision.frames_every_s, {.min = 0.0, .max = 3600.0, .unit = "s (0: no frames)"});
     integer(vr, "width", p.vision.width, 16, 4096);
     integer(vr, "height", p.vision.height, 16, 4096);
+    vr.number("fov_deg", p.vision.fov_deg, {.min = 1.0, .max = 170.0, .unit = "deg (the frames' horizontal field of view)"});
     if (vr.choice("eyes", kEyes, "eyes", choice)) p.vision.eyes = static_cast<Eyes>(choice);
   }
   if (const json* rec = r.find("record"))
@@ -125,7 +126,7 @@ json params_to_json(const RunParams& p) {
               {"avatar_moveable", c.groups.avatar_moveable},
               {"avatar_floor", c.groups.avatar_floor}}}}},
           {"stream", {{"every_n_steps", p.stream.every_n_steps}}},
-          {"vision", {{"frames_every_s", p.vision.frames_every_s}, {"width", p.vision.width}, {"height", p.vision.height}, {"eyes", eyes_name(p.vision.eyes)}}},
+          {"vision", {{"frames_every_s", p.vision.frames_every_s}, {"width", p.vision.width}, {"height", p.vision.height}, {"fov_deg", p.vision.fov_deg}, {"eyes", eyes_name(p.vision.eyes)}}},
           {"record", {{"timeseries_every_n_steps", p.record.timeseries_every_n_steps}}}};
 }
 

@@ -324,7 +324,7 @@ json full_params() {
                   "groups": {"moveable_static": false, "moveable_moveable": true, "moveable_floor": true, "avatar_self": true,
                              "avatar_static": true, "avatar_moveable": false, "avatar_floor": true}},
     "stream": {"every_n_steps": 4},
-    "vision": {"frames_every_s": 0.5, "width": 640, "height": 480, "eyes": "left"},
+    "vision": {"frames_every_s": 0.5, "width": 640, "height": 480, "fov_deg": 90, "eyes": "left"},
     "record": {"timeseries_every_n_steps": 0}
   })");
 }
@@ -589,6 +589,7 @@ TEST(ParamsDocument, DefaultsAreTheSeedsAndTheContracts) {
   EXPECT_EQ(p.collision.groups.avatar_self, defaults.groups.avatar_self);
   EXPECT_EQ(p.stream.every_n_steps, 20);
   EXPECT_EQ(p.vision.eyes, api::Eyes::Both);
+  EXPECT_EQ(p.vision.fov_deg, 60.0);
   EXPECT_EQ(p, api::RunParams{});
   const json j = api::params_to_json(p);
   EXPECT_EQ(j["collision"]["groups"]["avatar_self"], false);
@@ -610,6 +611,7 @@ TEST(ParamsDocument, EveryMemberIsReadAndRoundTrips) {
   EXPECT_FALSE(p.collision.groups.avatar_moveable);
   EXPECT_EQ(p.stream.every_n_steps, 4);
   EXPECT_EQ(p.vision.width, 640);
+  EXPECT_EQ(p.vision.fov_deg, 90.0);
   EXPECT_EQ(p.vision.eyes, api::Eyes::Left);
   EXPECT_EQ(p.record.timeseries_every_n_steps, 0);
   EXPECT_EQ(api::parse_params(api::params_to_json(p)), p);

@@ -128,3 +128,25 @@ TEST(EyeFrames, BadSettingsAreRefusedNamingTheField) {
     EXPECT_EQ(std::string(e.what()).rfind("every_s", 0), 0u) << e.what();
   }
 }
+
+TEST(EyeFrames, AWiderFieldOfViewShowsTheBoxSmaller) {
+  EyeRenderer renderer;
+  EyeFrameSettings narrow = small(1.0), wide = small(1.0);
+  wide.size.horizontal_fov_deg = 120.0;
+  const auto red_pixels = [](const EyeFrame& f) {
+    const cv::Mat image = decode_image(f.png);
+    int n = 0;
+    for (int y = 0; y < image.rows; ++y)
+      for (int x = 0; x < image.cols; ++x) {
+        const cv::Vec3b p = image.at<cv::Vec3b>(y, x);
+        n += p[2] > 2 * p[1] && p[2] > 2 * p[0];
+      }
+    return n;
+  };
+  const std::vector<EyeFrame> a = record(renderer, {}, narrow, 0.2), b = record(renderer, {}, wide, 0.2);
+  ASSERT_FALSE(a.empty());
+  ASSERT_FALSE(b.empty());
+  // tan(30 deg) / tan(60 deg) = 1/3 of the width: about a ninth of the area.
+  EXPECT_LT(red_pixels(b[0]) * 4, red_pixels(a[0]));
+  EXPECT_GT(red_pixels(b[0]), 0);
+}

@@ -30,6 +30,9 @@ struct VisionParams {
   double frames_every_s = 1.0;  ///< simulated seconds between frames; 0 renders none (0..3600)
   int width = 320;              ///< pixels (16..4096)
   int height = 240;             ///< pixels (16..4096)
+  /// The frames' horizontal field of view (1..170 deg; the vertical follows from the aspect ratio):
+  /// beyond the contract's members, as issue 12 asks ("size and field of view from params.vision").
+  double fov_deg = 60.0;
   Eyes eyes = Eyes::Both;
 };
 
