@@ -107,8 +107,9 @@ double closest_right_index_approach(const sim::Skeleton& s, const Vec3& target) 
       frame.linear() = frame.linear() * sim::joint_rotation(*j, c.joint_angles(*j));
     }
     const Vec3 tip = frame * tip_in_hand;
-    if (++evaluations % 4096 == 1)  // now and then, against the whole path
+    if (++evaluations % 4096 == 1) {  // now and then, against the whole path
       EXPECT_LT((sim::bone_frame(s, c, bone) * s.pois[static_cast<std::size_t>(poi)].offset_m - tip).norm(), 1e-12);
+    }
     return (tip - target).norm();
   };
   const std::array<int, 5> steps = {19, 19, 7, 13, 3};
