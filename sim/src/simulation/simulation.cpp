@@ -872,12 +872,9 @@ struct Simulation::State : TaskEnvironment {
     const double t = now();
     if (const auto it = seen.find(object); it != seen.end() && t - it->second.t_s < kVisibilityEvery_s - 1e-9) return it->second.visible_share;
     if (!eye_scene) eye_scene = build_eye_scene(setup.scene, &skeleton);
-    std::vector<Pose3> poses;
-    int target = -1;
-    for (std::size_t i = 0; i < setup.scene.objects.size(); ++i) {
-      poses.push_back(scene->object_pose(setup.scene.objects[i].name));
-      if (setup.scene.objects[i].name == object) target = static_cast<int>(i);
-    }
+    const std::vector<Pose3> poses = eye_scene_object_poses(*scene);
+    const auto found = std::find_if(setup.scene.objects.begin(), setup.scene.objects.end(), [&](const ObjectDescription& o) { return o.name == object; });
+    const int target = found == setup.scene.objects.end() ? -1 : static_cast<int>(found - setup.scene.objects.begin());
     TargetSeen best{object, t, Eye::Left, 0, 0.0, 0.0};
     const std::array<LineOfSight, 2> lines = sights();
     for (Eye eye : {Eye::Left, Eye::Right}) {
