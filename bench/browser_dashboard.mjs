@@ -2,10 +2,10 @@
 // SwiftShader) against the real veritas-server on a loopback port with a fresh data dir.
 //   node bench/browser_dashboard.mjs [SERVER_EXE] [--only results|live] [--static-dir DIR] [--compositing gpu|software]
 // (--static-dir: the dashboard build to serve, e.g. an older bundle to measure against.
-// --compositing: gpu (the default, as before) runs all of chromium's drawing through SwiftShader
-// (--use-angle=swiftshader: compositing, raster, 2D canvas and WebGL); software is what this
-// chromium does by itself on a machine without a GPU: the page composited and rastered by the
-// CPU, only WebGL on SwiftShader.)
+// --compositing: software (the default since 2026-12-18) is what this chromium does by itself on
+// a machine without a GPU: the page composited and rastered by the CPU, only WebGL on SwiftShader;
+// gpu (the default before) runs all of chromium's drawing through SwiftShader
+// (--use-angle=swiftshader: compositing, raster, 2D canvas and WebGL), as the browser test does.)
 // 1. The results page of a 100-run study (automotive-push, level 1, 20 repetitions × 5 user
 //    models): from navigation start to the five metric charts rendered and their tables in the
 //    page (performance.now() in the page), a cold load, then 5 reloads; with and without
@@ -29,7 +29,7 @@ const onlyAt = args.indexOf('--only');
 const only = onlyAt >= 0 ? args.splice(onlyAt, 2)[1] : null;
 if (only !== null && !['results', 'live'].includes(only)) throw new Error('--only takes results or live');
 const compositingAt = args.indexOf('--compositing');
-const compositing = compositingAt >= 0 ? args.splice(compositingAt, 2)[1] : 'gpu';
+const compositing = compositingAt >= 0 ? args.splice(compositingAt, 2)[1] : 'software';
 if (!['gpu', 'software'].includes(compositing)) throw new Error('--compositing takes gpu or software');
 const staticAt = args.indexOf('--static-dir');
 const staticDir = staticAt >= 0 ? resolve(args.splice(staticAt, 2)[1]) : null;
@@ -52,21 +52,27 @@ const post = async (p, b) => (await fetch(`${base}/api/v1${p}`, { method: 'POST'
 async function waitJob(id) {
   for (;;) { const j = await get(`/jobs/${id}`); if (['succeeded', 'failed', 'cancelled'].includes(j.status)) return j; await sleep(250); }
 }
-// CPU seconds of this script's child processes that are chromium's (utime + stime, /proc).
-function browserCpuS() {
+// CPU seconds of this script's descendant processes (utime + stime, /proc), by kind: chromium's,
+// the server's and its simulation workers'.
+function cpuS() {
   const procs = [];
   for (const d of readdirSync('/proc')) {
     if (!/^\d+$/.test(d)) continue;
     try {
       const stat = readFileSync(`/proc/${d}/stat`, 'utf8');
       const f = stat.slice(stat.lastIndexOf(')') + 2).split(' ');
-      procs.push({ pid: Number(d), ppid: Number(f[1]), cpu: (Number(f[11]) + Number(f[12])) / 100, chromium: readFileSync(`/proc/${d}/cmdline`, 'utf8').includes('chrom') });
+      const cmd = readFileSync(`/proc/${d}/cmdline`, 'utf8');
+      const kind = cmd.includes('veritas-worker') ? 'worker' : cmd.includes('veritas-server') ? 'server' : cmd.includes('chrom') ? 'chromium' : 'other';
+      procs.push({ pid: Number(d), ppid: Number(f[1]), cpu: (Number(f[11]) + Number(f[12])) / 100, kind });
     } catch { /* gone meanwhile */ }
   }
   const mine = new Set([process.pid]);
   for (let grew = true; grew;) { grew = false; for (const p of procs) if (!mine.has(p.pid) && mine.has(p.ppid)) { mine.add(p.pid); grew = true; } }
-  return procs.filter((p) => mine.has(p.pid) && p.chromium).reduce((sum, p) => sum + p.cpu, 0);
+  const sum = { chromium: 0, server: 0, worker: 0 };
+  for (const p of procs) if (mine.has(p.pid) && p.kind in sum) sum[p.kind] += p.cpu;
+  return sum;
 }
+const browserCpuS = () => cpuS().chromium;
 const loadAverage = () => readFileSync('/proc/loadavg', 'utf8').split(' ').slice(0, 3).join(' ');
 const median = (xs) => [...xs].sort((a, b) => a - b)[Math.floor(xs.length / 2)];
 
@@ -131,14 +137,17 @@ try {
   await page.waitForFunction(() => Number(document.querySelector('canvas.scene-canvas')?.dataset.steps ?? 0) > 50, null, { timeout: 60000 });
   const size = await page.evaluate(() => { const c = document.querySelector('canvas.scene-canvas'); return `${c.width}×${c.height}`; });
   const sample = () => page.evaluate(() => { const c = document.querySelector('canvas.scene-canvas'); return { t: performance.now(), frames: Number(c.dataset.frames), steps: Number(c.dataset.steps), received: Number(c.dataset.received) }; });
-  const cpuA = browserCpuS();
+  const cpuAll0 = cpuS();
+  const cpuA = cpuAll0.chromium;
   const a = await sample();
   await sleep(5000);
   const b = await sample();
-  const cpuB = browserCpuS();
+  const cpuAll1 = cpuS();
+  const cpuB = cpuAll1.chromium;
   const s = (b.t - a.t) / 1000;
+  const cores = (k) => ((cpuAll1[k] - cpuAll0[k]) / s).toFixed(2);
   const state = await get(`/jobs/${job.id}`);
-  console.log(`live view (${size} px, 51 bones, SwiftShader) while the job streams on the same 2 cores: ${((b.frames - a.frames) / s).toFixed(1)} frames/s drawn, ${((b.received - a.received) / s).toFixed(0)} step messages/s received, over ${s.toFixed(1)} s; chromium's CPU ${((1000 * (cpuB - cpuA)) / Math.max(1, b.frames - a.frames)).toFixed(0)} ms per frame drawn; job ${state.status} (${state.progress.runs_done}/${state.progress.runs_total} runs) at the end; load average ${loadAverage()}`);
+  console.log(`live view (${size} px, 51 bones, SwiftShader) while the job streams on the same 2 cores: ${((b.frames - a.frames) / s).toFixed(1)} frames/s drawn, ${((b.received - a.received) / s).toFixed(0)} step messages/s received, over ${s.toFixed(1)} s; chromium's CPU ${((1000 * (cpuB - cpuA)) / Math.max(1, b.frames - a.frames)).toFixed(0)} ms per frame drawn; job ${state.status} (${state.progress.runs_done}/${state.progress.runs_total} runs) at the end; cores used: chromium ${cores('chromium')}, server ${cores('server')}, workers ${cores('worker')}; load average ${loadAverage()}`);
   await fetch(`${base}/api/v1/jobs/${job.id}/cancel`, { method: 'POST', headers: H });
   await waitJob(job.id);
   // The view's own cost: a new camera angle every animation frame, nothing simulating.

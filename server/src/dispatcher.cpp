@@ -33,6 +33,7 @@ Dispatcher::Dispatcher(const ServerOptions& options, storage::Store& store, Stre
   po.worker_executable = options.worker_executable;
   po.workers = options.workers;
   po.memory_limit_bytes = options.worker_memory_mb << 20;
+  po.nice_increment = options.worker_nice;
   po.run_wall_limit_s = options.run_wall_limit_s;
   po.test_hooks = options.test_hooks;
   WorkerEvents events;

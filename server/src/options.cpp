@@ -114,6 +114,7 @@ const std::map<std::string, Setter>& setters() {
       {"max-json-depth", [](ServerOptions& o, const std::string& f, const std::string& v) { o.max_json_depth = static_cast<int>(to_integer(f, v, 4, 1000)); }},
       {"max-array-items", [](ServerOptions& o, const std::string& f, const std::string& v) { o.max_array_items = static_cast<std::size_t>(to_integer(f, v, 16, 100000000)); }},
       {"worker-memory-mb", [](ServerOptions& o, const std::string& f, const std::string& v) { o.worker_memory_mb = static_cast<std::size_t>(to_integer(f, v, 0, 1 << 20)); }},
+      {"worker-nice", [](ServerOptions& o, const std::string& f, const std::string& v) { o.worker_nice = static_cast<int>(to_integer(f, v, 0, 19)); }},
       {"run-wall-limit-s", [](ServerOptions& o, const std::string& f, const std::string& v) { o.run_wall_limit_s = to_number(f, v, 0.1, 1e7); }},
       {"lease-s", [](ServerOptions& o, const std::string& f, const std::string& v) { o.lease_s = to_number(f, v, 0.3, 86400); }},
       {"drain-timeout-s", [](ServerOptions& o, const std::string& f, const std::string& v) { o.drain_timeout_s = to_number(f, v, 0, 3600); }},

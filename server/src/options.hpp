@@ -47,6 +47,7 @@ struct ServerOptions {
   std::size_t max_array_items = 10000;
   // Workers and the queue.
   std::size_t worker_memory_mb = 2048;
+  int worker_nice = 10;  ///< added to the server's niceness in each worker: the API and a local browser stay first
   double run_wall_limit_s = 1800;
   double lease_s = 30;                        ///< a run's lease; renewed every lease_s / 3
   double drain_timeout_s = 20;

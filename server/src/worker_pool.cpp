@@ -126,6 +126,16 @@ void WorkerPool::spawn(Worker& w) {
   rlimit limit{};
   limit.rlim_cur = limit.rlim_max = static_cast<rlim_t>(options_.memory_limit_bytes);
   const pid_t parent = getpid();
+  // Simulations are batch work: below the server's own threads (the API, the streams) and whatever
+  // else the machine runs interactively, e.g. the dashboard's browser on a 2-core laptop. Under
+  // contention a worker then yields; on an otherwise idle machine it runs as fast as before.
+  // With autogroup scheduling (Linux's default on desktops and many servers) a nice value only
+  // ranks processes of one session against each other, so each worker is a session of its own and
+  // its autogroup gets the same nice value: then it yields to other sessions' work too.
+  errno = 0;
+  const int server_nice = getpriority(PRIO_PROCESS, 0);
+  const int worker_nice = errno == 0 ? std::min(19, server_nice + std::max(0, options_.nice_increment)) : 19;
+  const std::string autogroup_nice = std::to_string(worker_nice);  // formatted before fork()
 
   const pid_t pid = fork();
   if (pid == 0) {
@@ -136,13 +146,20 @@ void WorkerPool::spawn(Worker& w) {
     dfl.sa_handler = SIG_DFL;
     sigaction(SIGPIPE, &dfl, nullptr);  // ignored dispositions survive exec
     prctl(PR_SET_PDEATHSIG, SIGKILL);   // the server gone: nobody wants the run
-    setpgid(0, 0);  // a terminal's Ctrl-C goes to the server, which stops runs at step boundaries
+    setsid();  // a terminal's Ctrl-C goes to the server, which stops runs at step boundaries
     if (getppid() != parent) _exit(1);
     dup2(in[0], 0);
     dup2(out[1], 1);
     if (close_range(3, ~0U, 0) != 0)
       for (int fd = 3; fd < 65536; ++fd) close(fd);
     if (bound) setrlimit(RLIMIT_AS, &limit);
+    if (options_.nice_increment > 0) {  // lowering needs no privilege
+      setpriority(PRIO_PROCESS, 0, worker_nice);
+      if (const int group = open("/proc/self/autogroup", O_WRONLY | O_CLOEXEC); group >= 0) {  // absent: no autogroups
+        [[maybe_unused]] const ssize_t written = write(group, autogroup_nice.data(), autogroup_nice.size());
+        close(group);
+      }
+    }
     execv(argv[0], argv.data());
     constexpr char kMessage[] = "worker pool: cannot execute the worker\n";
     [[maybe_unused]] const ssize_t ignored = write(2, kMessage, sizeof kMessage - 1);

@@ -23,6 +23,7 @@ struct WorkerPoolOptions {
   std::string worker_executable;                 // path to veritas-worker
   int workers = 2;
   std::size_t memory_limit_bytes = 2ull << 30;   // RLIMIT_AS of each worker (0 = none)
+  int nice_increment = 10;                       // added to the server's niceness in each worker (0..19)
   double run_wall_limit_s = 600;                 // a run longer than this (wall clock) is killed
   bool test_hooks = false;                       // passes --test-hooks to workers
 };

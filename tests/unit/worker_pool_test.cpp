@@ -10,6 +10,7 @@
 
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <sys/resource.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -17,7 +18,10 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <mutex>
+#include <optional>
+#include <sstream>
 #include <thread>
 
 #if defined(__SANITIZE_ADDRESS__)
@@ -252,6 +256,66 @@ TEST(WorkerPool, RunStreamsStepsTasksSeriesAndDone) {
   ASSERT_GT(step_messages, 0u);
   std::printf("step message: %zu bytes on average (%zu messages)\n", step_bytes / step_messages, step_messages);
   EXPECT_EQ(pool.restarts(), 0u);
+}
+
+/// A live child process of this one: its nice value (/proc/<pid>/stat field 19; the command name in
+/// field 2 may hold spaces, so fields are counted after ')') and its autogroup's, where the kernel
+/// schedules by autogroups (/proc/<pid>/autogroup: "/autogroup-N nice K").
+struct ChildPriority {
+  int nice = 0;
+  std::optional<int> autogroup_nice;
+};
+std::vector<ChildPriority> children_priority() {
+  std::vector<ChildPriority> out;
+  for (const auto& entry : std::filesystem::directory_iterator("/proc")) {
+    const std::string name = entry.path().filename().string();
+    if (name.find_first_not_of("0123456789") != std::string::npos) continue;
+    std::ifstream in(entry.path() / "stat");
+    std::string stat;
+    if (!std::getline(in, stat)) continue;
+    const std::size_t close = stat.rfind(')');
+    if (close == std::string::npos) continue;
+    std::istringstream fields(stat.substr(close + 2));  // field 3 onwards
+    std::vector<std::string> f{std::istream_iterator<std::string>(fields), {}};
+    if (f.size() < 17 || std::stol(f[1]) != getpid() || f[0] == "Z") continue;
+    ChildPriority c;
+    c.nice = std::stoi(f[16]);
+    std::ifstream group(entry.path() / "autogroup");
+    std::string label, word;
+    int value = 0;
+    if (group >> label >> word >> value && word == "nice") c.autogroup_nice = value;
+    out.push_back(c);
+  }
+  return out;
+}
+
+TEST(WorkerPool, WorkersRunBelowTheServersPrioritySoTheApiAndABrowserStayFirst) {
+  errno = 0;
+  const int own = getpriority(PRIO_PROCESS, 0);
+  ASSERT_EQ(errno, 0);
+  const bool autogroups = std::filesystem::exists("/proc/self/autogroup");
+  for (const int increment : {10, 0}) {
+    Recorder rec;
+    WorkerPoolOptions o = options(2);
+    o.nice_increment = increment;
+    WorkerPool pool(o, rec.events());
+    pool.start();
+    ASSERT_TRUE(wait_until([&] { return pool.idle_workers() == 2; }));
+    const std::vector<ChildPriority> children = children_priority();
+    ASSERT_EQ(children.size(), 2u) << "the pool's two workers are this process's only children";
+    for (const ChildPriority& c : children) {
+      EXPECT_EQ(c.nice, std::min(19, own + increment)) << "increment " << increment;
+      // Under autogroup scheduling a process's nice ranks it only within its session: the worker's
+      // own session must be niced too, or it takes a full share from a browser in another session.
+      if (autogroups && increment > 0) {
+        EXPECT_EQ(c.autogroup_nice, std::min(19, own + increment));
+      }
+    }
+    // Lower priority, not a different product: a run still finishes with its result.
+    ASSERT_TRUE(submit_when_idle(pool, {"job-1", 0, request(drawer_job(), 0)}));
+    ASSERT_TRUE(rec.wait([&] { return !rec.exits.empty(); }));
+    EXPECT_EQ(rec.exit_of(0)->exit.kind, RunExit::Kind::Done) << rec.exit_of(0)->exit.reason;
+  }
 }
 
 TEST(WorkerPool, AbortingWorkerFailsOnlyItsRunAndIsReplaced) {

@@ -312,7 +312,9 @@ export async function jobPage({ root, onCleanup }, id) {
   onCleanup(() => clearTimeout(captionTimer));
   // A screen shows ~60 frames a second; a level-2 run can stream thousands of steps a second,
   // whose decoding alone would leave no time to draw. Ask the server for fewer (the stream's
-  // subscribe message) when more than 60 arrive a second, aiming at about 40.
+  // subscribe message) when more than 90 arrive a second, and for more when fewer than 40 do,
+  // aiming at one step per displayed frame (60): the view draws only when a step arrives, so
+  // fewer steps than frames would make the motion jerkier than the screen can show.
   const jobEveryNSteps = spec?.params?.stream?.every_n_steps ?? 20;
   let everyNSteps = jobEveryNSteps;
   let countedAt = 0;
@@ -321,8 +323,8 @@ export async function jobPage({ root, onCleanup }, id) {
     countedAt = received;
     if (ws?.readyState !== WebSocket.OPEN || perSecond === 0) return;
     let n = everyNSteps;
-    if (perSecond > 60) n = Math.ceil((everyNSteps * perSecond) / 40);
-    else if (perSecond < 20 && everyNSteps > jobEveryNSteps) n = Math.max(jobEveryNSteps, Math.floor((everyNSteps * perSecond) / 40));
+    if (perSecond > 90) n = Math.ceil((everyNSteps * perSecond) / 60);
+    else if (perSecond < 40 && everyNSteps > jobEveryNSteps) n = Math.max(jobEveryNSteps, Math.floor((everyNSteps * perSecond) / 60));
     if (n !== everyNSteps) {
       everyNSteps = n;
       ws.send(JSON.stringify({ type: 'subscribe', every_n_steps: everyNSteps }));
