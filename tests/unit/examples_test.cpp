@@ -279,11 +279,13 @@ TEST(Examples, AutomotiveHandleDoorSwingsToItsStatedAngleWhenTheHandPullsIt) {
   }
 }
 
-// The push design pushed and released (seed Figure 60): a spring (80 deg/s, 0.3 N m, the least
-// that lifts the 0.4 kg door past its 0.23 N m weight torque: an estimate) swings the door to its
-// 80 deg stop once the latch lets it go and the hand withdraws. Level 1 only: at level 2 the
-// PD-driven fingertip cannot press against that spring (docs/examples.md).
-TEST(Examples, AutomotivePushDoorSwingsToItsStatedAngleWhenPushedAndReleasedAtLevel1) {
+namespace {
+
+/// The push design's "open" carried through to a swung door (seed Figure 60): a spring (80 deg/s,
+/// 0.3 N m, the least that lifts the 0.4 kg door past its 0.23 N m weight torque: an estimate)
+/// swings the door to its 80 deg stop once the press has let the latch go (1 s) and the hand has
+/// withdrawn (1 s); "swing" succeeds when the door passes 75 deg within 2 s.
+json push_design_with_swing() {
   json d = example("automotive-push");
   d["scenario"]["poses"]["right_arm_rest"] = {{"RightShoulder_joint", {0, 5, 0}}, {"RightElbow_joint", {85, 0}}, {"RightWrist_joint", {0, 0}}};
   d["scene"]["dof_chains"][0]["dofs"][0]["spring"] = {{"velocity", 80}, {"max_force", 0.3}};
@@ -303,12 +305,30 @@ TEST(Examples, AutomotivePushDoorSwingsToItsStatedAngleWhenPushedAndReleasedAtLe
                      {"results", {{{"type", "SetTaskState"}, {"state", "Failed"}}}}}}}};
     t = {{"name", "open"}, {"children", {press, withdraw, swing}}};
   }
+  return d;
+}
+
+}  // namespace
+
+TEST(Examples, AutomotivePushDoorSwingsToItsStatedAngleWhenPushedAndReleasedAtLevel1) {
   bool ok = false;
-  const double angle = door_angle_after_run(d, 1, &ok);
+  const double angle = door_angle_after_run(push_design_with_swing(), 1, &ok);
   std::cout << "level 1: the push design's door ends at " << angle << " deg\n";
   EXPECT_TRUE(ok);
   EXPECT_GE(angle, 75.0);  // the run ends as the door passes 75 deg on its way to the stop
   EXPECT_LE(angle, 80.0);
+}
+
+// The same at level 2 (ODE): the arm presses the door in against its spring with the force the
+// spring and the door's weight need (force-controlled contact, docs/physics.md "Pushing"), the
+// latch lets go, the hand withdraws and the spring swings the door.
+TEST(Examples, AutomotivePushDoorSwingsToItsStatedAngleWhenPushedAndReleasedAtLevel2) {
+  bool ok = false;
+  const double angle = door_angle_after_run(push_design_with_swing(), 2, &ok);
+  std::cout << "level 2: the push design's door ends at " << angle << " deg\n";
+  EXPECT_TRUE(ok);
+  EXPECT_GE(angle, 75.0);
+  EXPECT_LE(angle, 80.5);  // a soft ODE stop
 }
 
 // Issue 11's two new examples succeed for the fully capable user without touching anything they

@@ -379,3 +379,63 @@ TEST(Strength, ALevel2FailureNamesTheSaturatedJoint) {
   EXPECT_TRUE(f.reason == "cannot_reach" || f.reason == "cannot_pull") << f.reason;
   EXPECT_TRUE(std::find(std::begin(kArm), std::end(kArm), f.joint) != std::end(kArm)) << "named: " << f.joint;
 }
+
+namespace {
+
+const char* const kRightArm[] = {"RightShoulder_joint", "RightElbow_joint", "RightWrist_joint"};
+
+/// The bundled push design (examples/automotive-push.json) at level 2 for one user whose right arm
+/// has strength factor `factor`, the door's DoF sprung open (80 deg/s) with at most `spring_nm`.
+json push_job(double factor, double spring_nm) {
+  json job = json::parse(api::example_json("automotive-push"));
+  job["params"]["level"] = 2;
+  job["params"]["repetitions"] = 1;
+  job["scene"]["dof_chains"][0]["dofs"][0]["spring"] = {{"velocity", 80}, {"max_force", spring_nm}};
+  json user = {{"name", "right-arm-" + std::to_string(factor)}, {"joints", json::object()}};
+  for (const char* j : kRightArm) user["joints"][j] = {{"torque", {{"factor", factor}}}};
+  job["user_models"] = json::array({user});
+  return job;
+}
+
+}  // namespace
+
+/// The mean torque of a joint over one task of a run (0 when the task has no window).
+double task_mean_torque(const sim::RunResult& r, const sim::Skeleton& skeleton, const std::string& task, const char* joint) {
+  const auto it = r.per_task.find(task);
+  return it == r.per_task.end() ? 0.0 : it->second.at(static_cast<std::size_t>(skeleton.find_joint(joint))).mean_torque_nm;
+}
+
+const std::string kPress = "open_storage_compartment/open";
+
+// Level 2, force-controlled contact (docs/physics.md "Pushing"): while the fingertip touches the door
+// the arm presses with what the door's spring needs, so a latch 33 times stiffer (10 N m about the
+// hinge, 110 N at the press point, against 0.3 N m) costs the shoulder and the elbow more torque over
+// the press. The arm pushes almost along its own line, so the shoulder's share grows far less than
+// the force.
+TEST(Strength, AStifferPushLatchCostsMoreShoulderAndElbowTorqueAtLevel2) {
+  const json soft = push_job(1.0, 0.3), stiff = push_job(1.0, 10.0);
+  const sim::StudySpec spec = api::validate_job(soft, {});
+  const sim::Skeleton& skeleton = spec.users[0].skeleton;
+  const sim::RunResult a = run(soft), b = run(stiff);
+  ASSERT_TRUE(a.succeeded && b.succeeded);
+  for (const char* joint : {"RightShoulder_joint", "RightElbow_joint"}) {
+    const double ta = task_mean_torque(a, skeleton, kPress, joint), tb = task_mean_torque(b, skeleton, kPress, joint);
+    std::printf("level 2 press, %s mean torque: spring 0.3 N m %.3f N m, 10 N m %.3f N m\n", joint, ta, tb);
+    EXPECT_GT(tb, 1.2 * ta) << joint;
+  }
+}
+
+// The same stiff latch with the right arm at 30 % of its strength (Eq. 1 factor): the arm still
+// reaches the door (measured: the reach fails at 10 %, not at 15 %) but cannot press the latch: the push
+// fails with cannot_push and names the arm's joint whose limit bounded the press.
+TEST(Strength, AWeakArmCannotPressAStiffLatchAndTheFailureNamesTheJoint) {
+  const sim::RunResult strong = run(push_job(1.0, 10.0)), weak = run(push_job(0.3, 10.0));
+  EXPECT_TRUE(strong.succeeded);
+  ASSERT_FALSE(weak.succeeded);
+  ASSERT_EQ(weak.failures.size(), 1u);
+  const sim::TaskFailure& f = weak.failures.front();
+  std::printf("level 2, right arm 0.3, 10 N m latch: %s %s at %.4f, joint %s\n", f.task.c_str(), f.reason.c_str(), f.distance_m.value_or(0.0), f.joint.c_str());
+  EXPECT_EQ(f.task, kPress);
+  EXPECT_EQ(f.reason, "cannot_push");
+  EXPECT_TRUE(std::find(std::begin(kRightArm), std::end(kRightArm), f.joint) != std::end(kRightArm)) << "named: " << f.joint;
+}

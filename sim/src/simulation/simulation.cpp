@@ -15,6 +15,7 @@
 #include "veritas/sim/newton_euler.hpp"
 #include "veritas/sim/physics_world.hpp"
 #include "veritas/sim/planning_world.hpp"
+#include "veritas/sim/press_force.hpp"
 #include "veritas/sim/rng.hpp"
 #include "veritas/sim/scene.hpp"
 #include "veritas/sim/scene_grasp.hpp"
@@ -406,6 +407,18 @@ struct Simulation::State : TaskEnvironment {
     std::vector<double> key_fraction;
   };
   std::vector<Follow> follows;
+  /// Level 2: a push under way (FollowPoiSetPath with no hold): its motion, chains and path, per
+  /// effector its bone and PoI, and per joint the steps in which its limit bounded the press.
+  struct Press {
+    int motion = -1;
+    std::string ik_chain, chain;
+    std::vector<int> bones;
+    std::vector<std::string> points;
+    std::vector<double> from, to;
+    std::map<int, int> limited_steps;
+  };
+  std::vector<Press> presses;
+  std::vector<double> press_limits_nm;  // apply_press_forces' scratch: the motors' Eq. 1 limits
 
   /// Attachments: the bone, the object, and the anchor in the bone's frame (level 2: the ball
   /// joint). At level 1 an object on no DoF-chain is carried: it moves with the bone and weighs on
@@ -1547,6 +1560,17 @@ struct Simulation::State : TaskEnvironment {
       Follow f{id, x.dof_chain, from, to, fraction, std::move(contacts), {}, {}, 0, std::move(key_fraction)};
       follows.push_back(std::move(f));
     }
+    if (level == 2 && !hold) {
+      Press p{id, x.ik_chain, x.dof_chain, {}, {}, from, to, {}};
+      std::string unused;
+      const auto& points = setup.scene.poi_sets[static_cast<std::size_t>(poi_set_index(x.poi_set))].points;
+      const std::vector<int> match = match_effectors(task_chain, points, &unused);
+      for (std::size_t e = 0; e < match.size(); ++e) {
+        p.bones.push_back(task_chain.effectors[e].bone);
+        p.points.push_back(points[static_cast<std::size_t>(match[e])]);
+      }
+      presses.push_back(std::move(p));
+    }
     started(id, {x.ik_chain, x.dof_chain}, level == 1 ? &follows.back() : nullptr);
   }
 
@@ -1693,6 +1717,60 @@ struct Simulation::State : TaskEnvironment {
     for (std::size_t q = 0; q < f.contacts.size(); ++q) {
       static_out.push_back({f.contacts[q].bone, -fs, at[q]});
       inertial_out.push_back({f.contacts[q].bone, -fi, at[q]});
+    }
+  }
+
+  /// The body that takes a press's reaction: a finger's is carried by its hand (the palm), as a
+  /// pressing finger is braced (docs/physics.md "Pushing": the gram-light phalanges cannot pass tens
+  /// of newtons on through ODE's iterative solver); other bones take their own.
+  int press_bearer(int bone) const {
+    int b = bone;
+    for (;;) {
+      const BoneGroup g = skeleton.bones[static_cast<std::size_t>(b)].group;
+      const int j = skeleton.joint_of_bone(b);
+      if ((g != BoneGroup::LeftHand && g != BoneGroup::RightHand) || j < 0) return b;
+      const int parent = joint_of(skeleton, j).parent_bone;
+      if (parent < 0 || skeleton.bones[static_cast<std::size_t>(parent)].group != g) return b;
+      b = parent;
+    }
+  }
+  /// A press that ended: the joint whose limit bounded it longest stopped it (cannot_push names it).
+  void record_press_limits() {
+    for (const Press& p : presses) {
+      if (motion.running(p.motion) || p.limited_steps.empty()) continue;
+      const auto most = std::max_element(p.limited_steps.begin(), p.limited_steps.end(), [](const auto& a, const auto& b) { return a.second < b.second; });
+      for (const std::string& c : {p.ik_chain, p.chain}) saturated[c] = joint_of(skeleton, most->first).name;
+    }
+  }
+
+  /// Level 2, before a step: each push in contact with its object presses it (press_force.hpp): the
+  /// force its chain needs now plus kPressMargin, at most what the arm's joints can carry (Eq. 1 with
+  /// the user's factors), on the object at the PoI and, reacting, on the effector's bone, whose
+  /// motors then hold it (their limits and the torque-velocity relation bound what they give).
+  void apply_press_forces() {
+    if (presses.empty()) return;
+    const std::vector<CollisionPair>& contacts = world.contact_pairs_last_step();
+    for (Press& p : presses) {
+      for (std::size_t e = 0; e < p.bones.size(); ++e) {
+        const int object = scene->owner_id(std::string_view(p.points[e]).substr(0, p.points[e].find('/')));
+        const int bone = body->owner_id(p.bones[e]);
+        const bool touching = std::any_of(contacts.begin(), contacts.end(), [&](const CollisionPair& c) {
+          return (c.owner_a == object && c.owner_b == bone) || (c.owner_a == bone && c.owner_b == object);
+        });
+        if (!touching) continue;
+        const Vec3 at = scene->poi_position(p.points[e]);
+        const PressDemand demand = press_demand(*scene, p.chain, p.from, p.to, at, static_cast<int>(p.bones.size()));
+        if (!(demand.needed_n > 0.0)) continue;
+        press_limits_nm.resize(skeleton.joints.size());
+        for (std::size_t j = 0; j < press_limits_nm.size(); ++j) press_limits_nm[j] = body->max_torque_nm(static_cast<int>(j));
+        const PressLimit limit = press_force_limit(skeleton, current, pose_now, p.bones[e], press_limits_nm, at, demand.direction);
+        const double wanted_n = (1.0 + kPressMargin) * demand.needed_n;
+        if (limit.force_n < wanted_n && limit.joint >= 0) ++p.limited_steps[limit.joint];
+        const Vec3 force = std::min(wanted_n, limit.force_n) * demand.direction;
+        scene->add_force_at_poi(p.points[e], force);
+        const int bearer = press_bearer(p.bones[e]);
+        dBodyAddForceAtPos(body->body(bearer), -force.x(), -force.y(), -force.z(), at.x(), at.y(), at.z());
+      }
     }
   }
 
@@ -1898,6 +1976,7 @@ struct Simulation::State : TaskEnvironment {
       }
       body->set_target(*command);
       if (body->root_driven()) body->drive_root(command->root_position_m, command->root_orientation);
+      apply_press_forces();
       body->before_step();
       const bool ok = scene->step();
       const BodyStatus status = body->after_step();
@@ -1937,6 +2016,8 @@ struct Simulation::State : TaskEnvironment {
     motion.observe(now(), current);
     if (level == 2) record_saturation();
     follows.erase(std::remove_if(follows.begin(), follows.end(), [&](const Follow& f) { return !motion.running(f.motion); }), follows.end());
+    if (level == 2) record_press_limits();
+    presses.erase(std::remove_if(presses.begin(), presses.end(), [&](const Press& p) { return !motion.running(p.motion); }), presses.end());
     if (level >= 1) {
       HumanFactorStep s;
       s.configuration = &current;

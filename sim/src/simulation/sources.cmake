@@ -3,6 +3,7 @@ target_sources(veritas_sim PRIVATE
   ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation/cognition.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation/motion_manager.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation/motion_timing.cpp
+  ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation/press_force.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation/simulation.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation/study.cpp
   ${CMAKE_CURRENT_SOURCE_DIR}/src/simulation/dependency_tree.cpp
