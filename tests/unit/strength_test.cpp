@@ -426,15 +426,18 @@ TEST(Strength, AStifferPushLatchCostsMoreShoulderAndElbowTorqueAtLevel2) {
 }
 
 // The same stiff latch with the right arm at 30 % of its strength (Eq. 1 factor): the arm still
-// reaches the door (measured: the reach fails at 10 %, not at 15 %) but cannot press the latch: the push
-// fails with cannot_push and names the arm's joint whose limit bounded the press.
+// reaches the door (measured: the reach fails at 10 %, not at 15 %) but cannot press the latch: the
+// press is retried (§5.2.5: the door, not the arm, is short of its target), then the push fails with
+// cannot_push and names the arm's joint whose limit bounded the press.
 TEST(Strength, AWeakArmCannotPressAStiffLatchAndTheFailureNamesTheJoint) {
   const sim::RunResult strong = run(push_job(1.0, 10.0)), weak = run(push_job(0.3, 10.0));
   EXPECT_TRUE(strong.succeeded);
   ASSERT_FALSE(weak.succeeded);
   ASSERT_EQ(weak.failures.size(), 1u);
   const sim::TaskFailure& f = weak.failures.front();
-  std::printf("level 2, right arm 0.3, 10 N m latch: %s %s at %.4f, joint %s\n", f.task.c_str(), f.reason.c_str(), f.distance_m.value_or(0.0), f.joint.c_str());
+  std::printf("level 2, right arm 0.3, 10 N m latch: %s %s at %.4f, joint %s, after %.3f s (full strength: opened in %.3f s)\n", f.task.c_str(), f.reason.c_str(),
+              f.distance_m.value_or(0.0), f.joint.c_str(), weak.duration_s, strong.duration_s);
+  EXPECT_GT(weak.duration_s, strong.duration_s + 2.0) << "retried";
   EXPECT_EQ(f.task, kPress);
   EXPECT_EQ(f.reason, "cannot_push");
   EXPECT_TRUE(std::find(std::begin(kRightArm), std::end(kRightArm), f.joint) != std::end(kRightArm)) << "named: " << f.joint;

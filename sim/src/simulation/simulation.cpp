@@ -44,6 +44,9 @@ using R = TaskResultType;
 constexpr double kPathStepRad = 0.0349065850398865915;  // 2 degrees
 constexpr double kPathStepM = 0.01;
 constexpr int kMaxPathKeys = 60;
+/// Level 2: a push along a translational DoF is done this close to its target (the rotational ones:
+/// the Motion Manager's joint tolerance, 1 degree by default).
+constexpr double kPressTolerance_m = 0.005;
 /// A reach motion is over when the effectors are this close to their targets (the tasks' own
 /// tolerance, 1 cm by default, then decides success).
 constexpr double kReachPrecision_m = 0.002;
@@ -1551,7 +1554,12 @@ struct Simulation::State : TaskEnvironment {
       key_fraction = std::move(plan.key_fraction);
       duration_s *= plan.time_scale;
     }
-    const int id = motion.start(chain.joints, std::move(keys), duration_s, t);
+    // Level 2: a push is done when its chain has got there, not when the arm has: a blocked press is
+    // a fraction of a degree of arm motion from its target, within the joints' tolerance, and is
+    // retried (§5.2.5) while the chain is short of it.
+    std::optional<MotionGoal> goal;
+    if (level == 2 && !hold) goal = press_goal(x.dof_chain, to);
+    const int id = motion.start(chain.joints, std::move(keys), duration_s, t, std::move(goal));
     if (level == 1) {
       // The hand touches the object at its hold, or a pushing effector at its PoI.
       std::vector<Contact> contacts;
@@ -1720,6 +1728,25 @@ struct Simulation::State : TaskEnvironment {
     }
   }
 
+  /// The Motion Manager's goal for a level-2 push: each DoF of the chain at `to` (within its range
+  /// as the rules leave it) to the Motion Manager's joint tolerance (rotational) or kPressTolerance_m.
+  MotionGoal press_goal(const std::string& chain, std::vector<double> to) const {
+    MotionGoal g;
+    g.tolerance_m = 1.0;  // the error is in tolerances
+    g.error_m = [this, chain, to](const Configuration&) {
+      const std::vector<double> values = scene->dof_values(chain);
+      const DofChainDescription& d = setup.scene.dof_chains[static_cast<std::size_t>(scene->chain_index(chain))];
+      double worst = 0.0;
+      for (std::size_t k = 0; k < values.size(); ++k) {
+        const DofState st = scene->dof_state(chain, static_cast<int>(k));
+        const double target = std::clamp(to[k], st.range_min, st.range_max);
+        const double tolerance = d.dofs[k].type == DofType::Rotational ? setup.params.motion.tolerance_rad : kPressTolerance_m;
+        worst = std::max(worst, std::abs(values[k] - target) / tolerance);
+      }
+      return worst;
+    };
+    return g;
+  }
   /// The body that takes a press's reaction: a finger's is carried by its hand (the palm), as a
   /// pressing finger is braced (docs/physics.md "Pushing": the gram-light phalanges cannot pass tens
   /// of newtons on through ODE's iterative solver); other bones take their own.
