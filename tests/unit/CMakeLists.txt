@@ -13,7 +13,7 @@ add_executable(test_unit
   collision_test.cpp world_determinism_test.cpp avatar_mesh_test.cpp task_manager_test.cpp
   high_level_actions_test.cpp metrics_test.cpp newton_euler_test.cpp simulation_test.cpp grasp_run_test.cpp ergonomics_test.cpp ergonomics_originals_test.cpp
   motion_manager_test.cpp motion_planner_test.cpp reach_planning_test.cpp planned_pose_test.cpp planned_retry_test.cpp prm_roadmap_store_test.cpp ompl_harness_test.cpp gait_test.cpp grasp_planner_test.cpp walk_run_test.cpp
-  planning_validity_test.cpp walk_level2_test.cpp
+  planning_validity_test.cpp walk_level2_test.cpp press_force_test.cpp
   heap_counter.cpp
   # the documents (CONTRACT §4, §5) and what the server answers with
   skeleton_document_test.cpp documents_test.cpp job_document_test.cpp scenario_document_test.cpp
