@@ -1349,6 +1349,10 @@ struct Simulation::State : TaskEnvironment {
         if (bone == skeleton.root_bone()) bone = skeleton.find_bone("Pelvis");
         if (level == 2 || std::any_of(held.begin(), held.end(), [&](const Held& h) { return h.bone == bone && h.carried; })) body->detach_bone(bone);
         std::erase_if(held, [&](const Held& h) { return h.bone == bone; });
+        // Let go, the hand is no longer meant to touch that object: the motions after the release
+        // are planned around it (and what it is mounted on), not through it.
+        for (auto& [chain, list] : meant_touches)
+          std::erase_if(list, [&](const std::pair<BoneGroup, std::string>& touch) { return touch.first == skeleton.bones[static_cast<std::size_t>(bone)].group && touch.second == x.object; });
         return;
       }
       case R::DeAttachAllMoveables:
