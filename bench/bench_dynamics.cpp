@@ -192,11 +192,11 @@ void BM_Ours_Level2Step(benchmark::State& state) {
   dGeomSetPosition(floor, 0, 0, -0.5);
   w.set_group(floor, CollisionGroup::Floor, 1);
   HumanoidBodyOptions options;
-  options.weld_resting_fingers = state.range(1) != 0;
+  options.weld_resting_limbs = state.range(1) != 0;
   HumanoidBody body(s, Configuration::standing(s), w, options);
   const int hands[2] = {s.find_bone("RightHand"), s.find_bone("LeftHand")};
   std::size_t k = 0;
-  double contacts = 0, rows = 0, welded_hands = 0;
+  double contacts = 0, rows = 0, welded_hands = 0, welded_joints = 0;
   std::int64_t steps = 0;
   for (auto _ : state) {
     body.set_target(targets[k]);
@@ -207,6 +207,7 @@ void BM_Ours_Level2Step(benchmark::State& state) {
     contacts += w.contacts_last_step();
     rows += body.solver_rows() + 3 * w.contacts_last_step();  // a contact with friction: 3 rows
     for (int h : hands) welded_hands += body.fingers_welded(h) ? 1 : 0;
+    welded_joints += body.welded_joint_count();
     ++steps;
     if (++k == targets.size()) k = 0;
   }
@@ -221,6 +222,7 @@ void BM_Ours_Level2Step(benchmark::State& state) {
   state.counters["contacts"] = steps > 0 ? contacts / static_cast<double>(steps) : 0.0;
   state.counters["rows"] = steps > 0 ? rows / static_cast<double>(steps) : 0.0;
   state.counters["welded_hands"] = steps > 0 ? welded_hands / static_cast<double>(steps) : 0.0;
+  state.counters["welded_joints"] = steps > 0 ? welded_joints / static_cast<double>(steps) : 0.0;
   state.counters["shoulder_err_deg"] = rad_to_deg(std::abs(body.configuration().joint_angles(sh)[0] - targets[(k + targets.size() - 1) % targets.size()].joint_angles(sh)[0]));
   state.counters["pelvis_z"] = dBodyGetPosition(body.body(s.find_bone("Pelvis")))[2];
   dGeomDestroy(floor);
@@ -229,7 +231,7 @@ BENCHMARK(BM_Ours_Level2Step)
     ->Args({50, 0})
     ->Args({20, 0})
     ->Args({20, 1})
-    ->ArgNames({"quickstep_iterations", "weld_resting_fingers"})->Unit(benchmark::kMicrosecond);
+    ->ArgNames({"quickstep_iterations", "weld_resting_limbs"})->Unit(benchmark::kMicrosecond);
 
 void BM_MuJoCo_Step(benchmark::State& state) {
   const Skeleton& s = skeleton();

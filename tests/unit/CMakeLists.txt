@@ -9,7 +9,7 @@ add_executable(test_unit
   skeleton_test.cpp forward_kinematics_test.cpp rotation_test.cpp motion_interpolation_test.cpp
   ik_chain_test.cpp numerical_ik_test.cpp analytical_ik_test.cpp ik_manager_test.cpp
   physics_world_test.cpp scene_objects_test.cpp scene_dof_chain_test.cpp scene_rules_test.cpp
-  scene_validation_test.cpp humanoid_body_test.cpp humanoid_dynamics_test.cpp resting_fingers_test.cpp dynamics_trainer_test.cpp
+  scene_validation_test.cpp humanoid_body_test.cpp humanoid_dynamics_test.cpp resting_fingers_test.cpp resting_limbs_test.cpp dynamics_trainer_test.cpp
   collision_test.cpp world_determinism_test.cpp avatar_mesh_test.cpp task_manager_test.cpp
   high_level_actions_test.cpp metrics_test.cpp newton_euler_test.cpp simulation_test.cpp grasp_run_test.cpp ergonomics_test.cpp ergonomics_originals_test.cpp
   motion_manager_test.cpp motion_planner_test.cpp reach_planning_test.cpp planned_pose_test.cpp planned_retry_test.cpp prm_roadmap_store_test.cpp ompl_harness_test.cpp gait_test.cpp grasp_planner_test.cpp walk_run_test.cpp

@@ -356,6 +356,14 @@ TEST(NewtonEuler, AgreesWithOdesMeasuredTorquesOnASlowReach) {
   std::printf("Eq. 53 mean torque over the reach: shoulder ODE %.3f, Newton-Euler %.3f, statics %.3f N m; elbow ODE %.3f, NE %.3f, "
               "statics %.3f N m\n",
               mean_norm(ode_sh), mean_norm(ne_sh), mean_norm(st_sh), mean_norm(ode_el), mean_norm(ne_el), mean_norm(st_el));
+  // The 50 ms shoulder figure depends on the solver's path, and the resting-limb welds change that
+  // path (docs/physics.md, "Resting limbs"): measured on 2026-12-18, 3.42 % with every joint in the
+  // solver, 5.20 % with only the fingers welded (at step 10, never split), 2.33 % with the default
+  // limb welds (the left arm, legs, head and fingers ride rigidly; the right arm's joints stay).
+  // The 5.20 % came from the two windows where the reach stops (steps 380-400: 0.96 and 1.30 N m
+  // apart against 0.4 N m in the others), with no weld or split there: a sample of the step jitter
+  // this comment opens with, not a weld artefact. Newton-Euler reads the welded bones' frozen angles
+  // as ODE holds them, so the compared quantity is the same with or without welds.
   const int window = 10;  // 50 ms
   EXPECT_LT(relative_rms(ne_sh, ode_sh, window), 0.05);
   EXPECT_LT(relative_rms(ne_el, ode_el, window), 0.10);

@@ -29,7 +29,7 @@ const Joint& joint_ref(const char* name) { return skeleton().joints[static_cast<
 HumanoidBodyOptions seated(bool weld) {
   HumanoidBodyOptions o;
   o.fixed_root = true;
-  o.weld_resting_fingers = weld;
+  o.weld_resting_limbs = weld;
   return o;
 }
 
@@ -71,26 +71,28 @@ double max_dof_difference(const Configuration& a, const Configuration& b) {
 
 }  // namespace
 
-TEST(RestingFingers, BothHandsWeldAndTheirFingerRowsLeaveTheSolver) {
-  PhysicsWorld w(kGravity, kDt), wj(kGravity, kDt);
+TEST(RestingLimbs, AStillSeatedAvatarWeldsWholeIntoItsFixedPelvisAndItsRowsLeaveTheSolver) {
+  PhysicsWorld w(kGravity, kDt);
   HumanoidBody body(skeleton(), Configuration::standing(skeleton()), w, seated(true));
-  HumanoidBody jointed(skeleton(), Configuration::standing(skeleton()), wj, seated(false));
   const double mass_kg = body.total_mass_kg();
   EXPECT_EQ(body.solver_rows(), 6 + 49 * 6);  // the fixed root, 49 joints with their motors
-  for (int i = 0; i < 20; ++i) {
-    ASSERT_EQ(body.step(), BodyStatus::Ok);
-    ASSERT_EQ(jointed.step(), BodyStatus::Ok);
-  }
+  for (int i = 0; i < 20; ++i) ASSERT_EQ(body.step(), BodyStatus::Ok);
+  // Nothing moves, nothing touches: every joint's sub-tree rests, and all of it rides on the Pelvis.
+  EXPECT_EQ(body.welded_joint_count(), 49);
   EXPECT_TRUE(body.fingers_welded(bone("RightHand")));
   EXPECT_TRUE(body.fingers_welded(bone("LeftHand")));
-  EXPECT_FALSE(body.fingers_welded(bone("RightLowerArm")));
-  // 15 joints per hand, 6 rows each (a hinge's 5 or a universal's 4, plus their motors), and the
-  // jointed fingers' engaged stops.
-  EXPECT_LE(body.solver_rows(), jointed.solver_rows() - 2 * 90);
-  EXPECT_GE(body.solver_rows(), 6 + 19 * 6);
-  EXPECT_NEAR(body.total_mass_kg(), mass_kg, 1e-12);  // the fingers' mass is in the hands
+  EXPECT_FALSE(body.fingers_welded(bone("RightLowerArm")));  // no hand
+  EXPECT_EQ(body.solver_rows(), 6);  // the fixed root alone
+  EXPECT_NEAR(body.total_mass_kg(), mass_kg, 1e-12);  // every bone's mass is in the Pelvis
   EXPECT_FALSE(dBodyIsEnabled(body.body(bone("RightIndexFingerB"))));
-  EXPECT_TRUE(dBodyIsEnabled(body.body(bone("RightHand"))));
+  EXPECT_FALSE(dBodyIsEnabled(body.body(bone("Head"))));
+  EXPECT_TRUE(dBodyIsEnabled(body.body(bone("Pelvis"))));
+  // Held still, the bones stay where they were.
+  const BodyPose pose = forward_kinematics(skeleton(), Configuration::standing(skeleton()));
+  for (const char* name : {"Head", "RightIndexFingerC", "LeftToes"}) {
+    const int b = bone(name);
+    EXPECT_LT((body.bone_frame(b).translation() - pose.bone_frames[static_cast<std::size_t>(b)].translation()).norm(), 2e-3) << name;  // 1 mm of sag in the 10 jointed steps
+  }
 }
 
 TEST(RestingFingers, TheWeldOptionOffKeepsTheFingersJointed) {
@@ -102,28 +104,34 @@ TEST(RestingFingers, TheWeldOptionOffKeepsTheFingersJointed) {
 }
 
 TEST(RestingFingers, AWeldedHandFollowsAReachAsTheJointedHandDoes) {
+  // The reference is the jointed avatar with a converged solver (50 QuickStep iterations), each body
+  // in a world of its own stepped alone: at the run-time 20 iterations the jointed palm itself ends
+  // 2.8 mm from it (3.7 mm at 21, 1.3 mm at 30), and two worlds stepped in turn draw ODE's one
+  // process-wide generator in turn, which moves both (measured, 2026-12-18).
   PhysicsWorld wj(kGravity, kDt), ww(kGravity, kDt);
+  wj.quick_step_iterations = 50;
   HumanoidBody jointed(skeleton(), Configuration::standing(skeleton()), wj, seated(false));
   HumanoidBody welded(skeleton(), Configuration::standing(skeleton()), ww, seated(true));
-  run_reach(jointed, 200);
-  run_reach(welded, 200);
   // Held at the goal: the shoulder's torque jitters with the solver step to step (about 7 m/s^2
   // of the hand's acceleration at 20 iterations, welded or not), so its mean over 0.5 s is compared.
+  auto reach_and_hold = [](HumanoidBody& body, Vec3& mean_shoulder_nm) {
+    run_reach(body, 200);
+    for (int i = 200; i < 300; ++i) {
+      run_reach(body, 1, i);
+      mean_shoulder_nm += body.measured_torque_joint_frame_nm(joint("RightShoulder_joint")) / 100.0;
+    }
+  };
   Vec3 tj = Vec3::Zero(), tw = Vec3::Zero();
-  for (int i = 200; i < 300; ++i) {
-    run_reach(jointed, 1, i);
-    run_reach(welded, 1, i);
-    tj += jointed.measured_torque_joint_frame_nm(joint("RightShoulder_joint")) / 100.0;
-    tw += welded.measured_torque_joint_frame_nm(joint("RightShoulder_joint")) / 100.0;
-  }
+  reach_and_hold(jointed, tj);
+  reach_and_hold(welded, tw);
   ASSERT_TRUE(welded.fingers_welded(bone("RightHand")));  // the reach leaves the fingers alone
+  EXPECT_TRUE(welded.joint_welded(joint("LeftShoulder_joint")));  // and the other arm
   const BodyPose pj = forward_kinematics(skeleton(), jointed.configuration());
   const BodyPose pw = forward_kinematics(skeleton(), welded.configuration());
   for (const char* poi : {"RightPalm", "RightIndexFingertip", "RightThumbFingertip", "LeftPalm"}) {
     const int p = skeleton().find_poi(poi);
-    // The solver's jitter alone moves the palm by about a millimetre: on this reach, jointed, 0.9 mm
-    // between 20 and 21 QuickStep iterations and 1.5 mm between 20 and 30 (measured at 1.5 s).
-    EXPECT_LT((pj.poi_position(skeleton(), p) - pw.poi_position(skeleton(), p)).norm(), 2.5e-3) << poi;
+    // Welded at 20 iterations the palm ends 0.8 mm from the converged jointed one (measured).
+    EXPECT_LT((pj.poi_position(skeleton(), p) - pw.poi_position(skeleton(), p)).norm(), 1.5e-3) << poi;
   }
   // The shoulder carries the same arm: its measured torque agrees.
   EXPECT_GT(tj.norm(), 5.0);
@@ -135,17 +143,24 @@ TEST(RestingFingers, WeldedFingerJointsReportTheTorqueThatHoldsTheirPhalanges) {
   Configuration forward = Configuration::standing(skeleton());
   forward.joint_angles(joint_ref("RightShoulder_joint"))[0] = deg_to_rad(90);
   forward.joint_angles(joint_ref("LeftShoulder_joint"))[0] = deg_to_rad(90);
+  // The jointed reference with a converged solver (50 iterations) and stepped alone: at 20
+  // iterations, stepped in turn with the welded body (ODE's one generator drawn by both), its
+  // RightIndexB torque had a 0.44 mN m component off the converged one's -0.85 mN m (measured).
   PhysicsWorld wj(kGravity, kDt), ww(kGravity, kDt);
+  wj.quick_step_iterations = 50;
   HumanoidBody jointed(skeleton(), forward, wj, seated(false));
   HumanoidBody welded(skeleton(), forward, ww, seated(true));
   const char* names[] = {"RightIndexA_joint", "RightIndexB_joint", "RightThumbA_joint", "LeftPinkyC_joint"};
   std::vector<Vec3> mean_jointed(4, Vec3::Zero()), mean_welded(4, Vec3::Zero()), mean_world(4, Vec3::Zero());
   for (int i = 0; i < 200; ++i) {
     ASSERT_EQ(jointed.step(), BodyStatus::Ok);
+    if (i < 100) continue;
+    for (std::size_t k = 0; k < 4; ++k) mean_jointed[k] += jointed.measured_torque_joint_frame_nm(joint(names[k])) / 100.0;
+  }
+  for (int i = 0; i < 200; ++i) {
     ASSERT_EQ(welded.step(), BodyStatus::Ok);
     if (i < 100) continue;
-    for (std::size_t k = 0; k < 4; ++k) {  // the jointed fingers' torques jitter with the solver
-      mean_jointed[k] += jointed.measured_torque_joint_frame_nm(joint(names[k])) / 100.0;
+    for (std::size_t k = 0; k < 4; ++k) {
       mean_welded[k] += welded.measured_torque_joint_frame_nm(joint(names[k])) / 100.0;
       mean_world[k] += welded.measured_wrench(joint(names[k])).torque_nm / 100.0;
     }

@@ -74,7 +74,7 @@ HumanoidBody::HumanoidBody(const Skeleton& skeleton, const Configuration& config
   build_bodies(zero);
   build_joints();
   exclude_pairs_touching_at_rest();
-  find_hands();
+  init_welds();
   set_configuration(configuration);
   if (options_.fixed_root) fix_root();
   set_level(options_.level);
@@ -247,7 +247,7 @@ int HumanoidBody::body_count() const {
 double HumanoidBody::total_mass_kg() const {
   double sum = 0.0;
   for (const BoneBody& bb : bones_) {
-    if (bb.body == nullptr || !dBodyIsEnabled(bb.body)) continue;  // a welded finger's mass is in its hand
+    if (bb.body == nullptr || !dBodyIsEnabled(bb.body)) continue;  // a carried bone's mass is in its carrier's body
     dMass m;
     dBodyGetMass(bb.body, &m);
     sum += m.mass;
@@ -317,7 +317,7 @@ void HumanoidBody::set_configuration(const Configuration& configuration, const B
 }
 
 void HumanoidBody::apply_configuration(const Configuration& configuration) {
-  split_all_hands();  // every bone takes its own pose
+  unweld_all();  // every bone takes its own pose
   const Joint& pj = skeleton_.joints[static_cast<std::size_t>(pelvis_joint_)];
   const auto qp = configuration.joint_angles(pj);
   std::copy(qp.begin(), qp.end(), pelvis_angles_rad_.begin());
@@ -327,7 +327,7 @@ void HumanoidBody::apply_configuration(const Configuration& configuration) {
   JointBody& lt = joints_[static_cast<std::size_t>(lower_torso_joint_)];
   lt.prefix = joint_rotation(pj, pelvis_angles_rad_);
   // Root point in the Pelvis body's axes, from its centre of mass.
-  pelvis_root_offset_m_ = lt.prefix.transpose() * (-pj.offset_m) - skeleton_.bones[static_cast<std::size_t>(pelvis_bone_)].com_m;
+  update_pelvis_root_offset();
   lt.anchor_in_parent_m = frames_scratch_[static_cast<std::size_t>(pelvis_bone_)].inverse() *
                           frames_scratch_[static_cast<std::size_t>(lt.child_bone)].translation();
   {
@@ -351,6 +351,12 @@ void HumanoidBody::apply_configuration(const Configuration& configuration) {
   place_attachments();
   status_ = BodyStatus::Ok;
   instability_detail_.clear();
+}
+
+void HumanoidBody::update_pelvis_root_offset() {
+  const Joint& pj = skeleton_.joints[static_cast<std::size_t>(pelvis_joint_)];
+  const JointBody& lt = joints_[static_cast<std::size_t>(lower_torso_joint_)];
+  pelvis_root_offset_m_ = lt.prefix.transpose() * (-pj.offset_m) - body_origin_in_bone_m_[static_cast<std::size_t>(pelvis_bone_)];
 }
 
 Mat3 HumanoidBody::dof_rotation(const JointBody& jb) const {
@@ -429,6 +435,7 @@ void HumanoidBody::release_root() {
 }
 
 void HumanoidBody::drive_root(const Vec3& root_position_m, const Quat& root_orientation) {
+  if (!root_driven_) unweld_all();  // walks keep every joint (update_welds)
   dBodyID pelvis = body(pelvis_bone_);
   if (!root_driven_) {
     release_root();
@@ -455,7 +462,7 @@ void HumanoidBody::drive_root(const Vec3& root_position_m, const Quat& root_orie
 // --- levels ---
 
 void HumanoidBody::set_level(SimulationLevel level) {
-  split_all_hands();
+  unweld_all();
   level_ = level;
   const bool kinematic = level == SimulationLevel::Kinematic;
   for (BoneBody& bb : bones_) {
@@ -519,7 +526,10 @@ void HumanoidBody::set_max_torque_nm(int joint, double torque_nm) {
 
 void HumanoidBody::set_limp(int joint, bool limp) {
   JointBody& jb = joints_[static_cast<std::size_t>(joint)];
-  if (limp && jb.welded) split_hand(*hand_of(jb.child_bone));  // a limp finger hangs
+  if (limp && jb.welded) {  // a limp joint hangs
+    const int joints[] = {joint};
+    split_welds_at(joints, {});
+  }
   jb.limp = limp;
   apply_motor_limits(jb);
 }
@@ -624,12 +634,12 @@ void HumanoidBody::before_step() {
       return;
     }
   }
-  update_hand_welds();
+  update_welds();
   if (options_.anti_gravity) {  // Eq. 28: f = -gamma * m on every body
     dVector3 g;
     dWorldGetGravity(world_.world(), g);
     for (BoneBody& bb : bones_) {
-      if (bb.body == nullptr || !dBodyIsEnabled(bb.body)) continue;  // a welded hand carries its fingers' mass
+      if (bb.body == nullptr || !dBodyIsEnabled(bb.body)) continue;  // a carrier holds its carried bones' mass
       dMass m;
       dBodyGetMass(bb.body, &m);
       dBodyAddForce(bb.body, -m.mass * g[0], -m.mass * g[1], -m.mass * g[2]);
@@ -638,7 +648,7 @@ void HumanoidBody::before_step() {
   const double dt = world_.time_step_s();
   const double vmax = options_.max_target_speed_rad_s;
   for (JointBody& jb : joints_) {
-    if (jb.welded) continue;  // disabled; hand_weld.cpp fills its feedback
+    if (jb.welded) continue;  // disabled; limb_weld.cpp fills its feedback
     const Joint& joint = skeleton_.joints[static_cast<std::size_t>(jb.joint)];
     if (options_.torque_velocity && jb.kind != Kind::Root && !jb.limp) apply_torque_velocity(jb);  // before lever_m moves on
     // The lever arm ODE's joint rows use this step (CoM -> joint centre), for measured_wrench.
@@ -766,7 +776,7 @@ BodyStatus HumanoidBody::after_step() {
     dBodySetPosition(pelvis, driven_com_m_.x(), driven_com_m_.y(), driven_com_m_.z());
     dBodySetQuaternion(pelvis, q);
   }
-  carry_welded_fingers();
+  carry_welded_bones();
   for (std::size_t b = 0; b < bones_.size(); ++b) {
     dBodyID id = bones_[b].body;
     if (id == nullptr) continue;
@@ -800,7 +810,7 @@ BodyStatus HumanoidBody::after_step() {
       return status_;
     }
   }
-  split_touched_hands();
+  split_touched_and_overloaded();
   return status_;
 }
 
@@ -824,9 +834,12 @@ std::optional<std::string> HumanoidBody::failure() const {
 
 void HumanoidBody::add_joint_torque(int joint, const Vec3& torque_nm_joint_frame) {
   const JointBody& jb = joints_[static_cast<std::size_t>(joint)];
-  if (HandWeld* h = jb.kind == Kind::Root ? nullptr : hand_of(jb.child_bone); h != nullptr && jb.child_bone != h->hand_bone) {
-    if (h->welded) split_hand(*h);  // the torque turns a finger
-    h->hold_off = true;             // and keeps it jointed for the coming step
+  if (jb.kind != Kind::Root) {
+    hold_off_[static_cast<std::size_t>(joint)] = 1;  // the torque turns the joint: jointed for the coming step
+    if (jb.welded) {
+      const int joints[] = {joint};
+      split_welds_at(joints, {});
+    }
   }
   Mat3 frame;
   if (jb.kind == Kind::Root) frame = bone_frame(skeleton_.root_bone()).linear();
@@ -881,7 +894,10 @@ Vec3 HumanoidBody::measured_torque_joint_frame_nm(int joint) const {
 void HumanoidBody::attach_bone_to(int bone, dBodyID object, std::optional<Vec3> anchor_m, AttachmentKind kind) {
   if (bone == skeleton_.root_bone()) bone = pelvis_bone_;
   if (object == nullptr || body(bone) == nullptr) throw std::invalid_argument("HumanoidBody::attach_bone_to: no body");
-  if (HandWeld* h = hand_of(bone); h != nullptr && h->welded) split_hand(*h);  // a held object: the fingers take part
+  {  // the joint is made on the bone's own body, carrying nothing: a held object, the limb takes part
+    const int bones[] = {bone};
+    split_welds_at({}, bones);
+  }
   auto a = std::make_unique<Attachment>();
   a->bone = bone;
   a->object = object;

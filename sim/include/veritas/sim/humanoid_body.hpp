@@ -66,13 +66,13 @@ struct HumanoidBodyOptions {
   /// Each motor's limit follows the torque-velocity relation (joint_strength.hpp): tau_max while the
   /// joint holds or gives way, less the faster it turns the way it pushes. false: tau_max always.
   bool torque_velocity = true;
-  /// A hand whose fingers rest (their targets unchanged, settled on them, touching nothing, no object
-  /// attached to the hand) is stepped as one rigid body with its fingers: their 15 joints (90
-  /// constraint rows) leave the solver until a finger must move or touches something
-  /// (docs/physics.md, "Resting fingers"). Off by default for now: two knife-edge tests
-  /// (Examples.AutomotiveHandleDoorSwings..., NewtonEuler.AgreesWithOdesMeasuredTorquesOnASlowReach)
-  /// fail with it as they do with 19 or 21 QuickStep iterations instead of 20.
-  bool weld_resting_fingers = false;
+  /// A limb that rests (a sub-tree of the skeleton whose joints' targets do not change, settled on
+  /// them, touching nothing, no object attached, its hold within the motors' tau_max) is stepped as one
+  /// rigid body with the bone it hangs on: the fingers of a hand that does not grasp, a seated driver's
+  /// legs, the arm that does not act, the head when nothing looks. Their joints' constraint rows leave
+  /// the solver until a target changes, a contact begins or the hold needs more than the limit
+  /// (docs/physics.md, "Resting limbs"). false: every joint in the solver at every step.
+  bool weld_resting_limbs = true;
   // Instability thresholds (checked after every step).
   double max_linear_speed_m_s = 50.0;
   double max_angular_speed_rad_s = 200.0;
@@ -195,10 +195,13 @@ class HumanoidBody {
   void detach_all();
   bool is_attached(int bone) const;
 
-  // --- resting fingers (docs/physics.md) ---
-  /// The fingers of this hand bone are welded into it now (always false for a bone that is no hand).
-  /// While welded a finger joint's measured wrench is what holds its distal phalanges on the moving
-  /// hand (Newton-Euler of the rigid finger), and its angles stay as they were at the weld.
+  // --- resting limbs (docs/physics.md) ---
+  /// The joint is welded now: its child rides rigidly on its parent's body. Its measured wrench is
+  /// then what holds its distal part on the moving parent (Newton-Euler of the rigid sub-tree), and
+  /// its angles stay as they were at the weld.
+  bool joint_welded(int joint) const;
+  int welded_joint_count() const;
+  /// Every finger joint of this hand bone is welded (always false for a bone that is no hand).
   bool fingers_welded(int hand_bone) const;
   /// Constraint rows the avatar's enabled joints give ODE's solver in a step as things stand (ODE's
   /// per-joint counts: ball 3, universal 4, hinge 5, fixed 6, plus one per powered motor axis and per
@@ -239,7 +242,7 @@ class HumanoidBody {
     std::array<int, 3> stop_latch{};  // per DoF: +1 / -1 while pressed against the upper / lower stop
     Vec3 lever_m = Vec3::Zero();     // child CoM -> joint centre (world) at the last before_step
     bool limp = false;
-    bool welded = false;  // a finger joint of a welded hand: disabled, its feedback filled by hand_weld.cpp
+    bool welded = false;  // its child rides on its parent's body: disabled, its feedback filled by limb_weld.cpp
     std::array<double, 3> motor_fmax_nm{};  // per motor axis, as last set
   };
   struct Attachment {
@@ -269,35 +272,18 @@ class HumanoidBody {
   void flag_instability(std::string detail);
   void set_geom_offset(std::size_t bone);  // the bone's geom on its own body at its shape pose
 
-  // Resting fingers (hand_weld.cpp).
-  struct HandWeld {
-    int hand_bone = -1;
-    std::vector<int> finger_bones;   // parents before children
-    std::vector<int> finger_joints;  // the joints that move them
-    std::vector<std::vector<int>> distal;  // per finger joint: the finger bones it carries (indices)
-    std::vector<int> child_index;          // per finger joint: its child's index in finger_bones
-    bool welded = false;
-    bool hold_off = false;  // a torque was added to a finger for the coming step
-    int still_steps = 0;    // steps in a row with the finger targets unchanged
-    std::vector<double> targets_rad;    // the finger DoFs' targets at the last check
-    std::vector<Pose3> finger_in_hand;  // per finger bone, at the weld
-    std::vector<dMass> finger_mass;     // per finger bone (its own axes, about its CoM)
-    dMass hand_mass{};                  // the hand alone, restored at the split
-    Vec3 velocity_before_m_s = Vec3::Zero(), angular_before_rad_s = Vec3::Zero();
-    std::vector<Vec3> com_m, force_n;  // per finger bone, scratch of a step
-    std::vector<Mat3> rotation;
-  };
-  void find_hands();
-  HandWeld* hand_of(int bone);
-  bool fingers_resting(HandWeld& hand);
-  bool finger_touched(const HandWeld& hand) const;  // a finger geom had a contact in the last step
-  void update_hand_welds();     // before_step: split where a finger must move, weld where they rest
-  void weld_hand(HandWeld& hand);
-  void split_hand(HandWeld& hand);
-  void split_all_hands();
-  void carry_welded_fingers();  // after_step: finger bodies follow the hand; their held wrenches
-  void split_touched_hands();   // after_step: a contact or a torque beyond a finger's strength
-  void reanchor_child(const JointBody& jb);
+  void update_pelvis_root_offset();
+
+  // Resting limbs (limb_weld.cpp): per bone the bone whose body carries it (its carrier).
+  void init_welds();
+  void update_welds();  // before_step: split what must move, weld what rests
+  void wanted_from_resting();  // resting_ (per joint) -> wanted_ (per bone)
+  void apply_carriers();       // carrier_ := wanted_, keeping the bones' poses and momentum
+  void split_welds_at(std::span<const int> joints, std::span<const int> bones);  // those joints jointed, those bones on their own bodies
+  void unweld_all();
+  void carry_welded_bones();             // carried bodies follow their carriers; welded joints' held wrenches
+  void split_touched_and_overloaded();   // after_step: a contact or a hold beyond the joint's strength
+  void reanchor(const JointBody& jb);
 
   const Skeleton& skeleton_;
   PhysicsWorld& world_;
@@ -308,8 +294,21 @@ class HumanoidBody {
   int lower_torso_joint_ = -1;
   std::vector<BoneBody> bones_;
   std::vector<Vec3> body_origin_in_bone_m_;  // the ODE body's origin (its centre of mass) in the bone frame
-  std::vector<HandWeld> hands_;
-  std::vector<int> hand_index_of_bone_;  // hands_ index for a hand's and its fingers' bones, -1 otherwise
+  std::vector<int> carrier_;          // per bone: itself while on its own body, else the bone whose body carries it
+  std::vector<Pose3> in_carrier_;     // per carried bone: its frame in its carrier's bone frame
+  std::vector<dMass> own_mass_;       // per bone: its body's mass as built (bone axes, about its CoM)
+  std::vector<std::vector<int>> child_joints_;  // per bone: the joints that hang on it
+  std::vector<int> still_steps_;      // per joint: steps in a row with its DoF targets unchanged
+  std::vector<double> last_targets_rad_;  // per DoF: its target at the last check
+  std::vector<int> untouched_steps_;  // per bone: steps since its geom's last contact
+  std::vector<char> hold_off_;        // per joint: a torque was added to it for the coming step
+  std::vector<char> resting_, marked_, attached_;  // scratch: per joint, per bone, per bone
+  std::vector<int> wanted_;                         // scratch: per bone, the carrier to be
+  std::vector<Pose3> frame_;                        // scratch per bone: its frame
+  std::vector<Vec3> com_, velocity_, angular_, force_, torque_;  // scratch per bone
+  std::vector<Vec3> velocity_before_, angular_before_;  // per carrier: its velocities before the step
+  std::vector<Vec3> wrench_force_, wrench_torque_;      // scratch per welded joint: what it holds
+  bool any_welded_ = false;
   std::vector<JointBody> joints_;  // one per skeleton joint, same index
   std::vector<double> max_torque_nm_;
   std::vector<double> pelvis_angles_rad_;  // q_p frozen in the root
