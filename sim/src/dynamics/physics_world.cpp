@@ -64,7 +64,18 @@ bool PhysicsWorld::touching(dGeomID a, dGeomID b) {
   return dCollide(a, b, 1, &c, sizeof(dContactGeom)) > 0;
 }
 
-void PhysicsWorld::near_callback(void* data, dGeomID a, dGeomID b) { static_cast<PhysicsWorld*>(data)->collide_pair(a, b); }
+dSpaceID PhysicsWorld::avatar_space() {
+  if (avatar_space_ == nullptr) avatar_space_ = dSimpleSpaceCreate(space_);  // destroyed with space_
+  return avatar_space_;
+}
+
+void PhysicsWorld::near_callback(void* data, dGeomID a, dGeomID b) {
+  if (dGeomIsSpace(a) || dGeomIsSpace(b)) {  // the avatar's space: its bones against the other geom
+    dSpaceCollide2(a, b, data, &PhysicsWorld::near_callback);
+    return;
+  }
+  static_cast<PhysicsWorld*>(data)->collide_pair(a, b);
+}
 
 bool PhysicsWorld::candidate(dGeomID a, dGeomID b, const GeomInfo*& ia, const GeomInfo*& ib) const {
   ia = static_cast<const GeomInfo*>(dGeomGetData(a));
@@ -123,6 +134,10 @@ void PhysicsWorld::collide_pair(dGeomID a, dGeomID b) {
 }
 
 void PhysicsWorld::query_callback(void* data, dGeomID a, dGeomID b) {
+  if (dGeomIsSpace(a) || dGeomIsSpace(b)) {
+    dSpaceCollide2(a, b, data, &PhysicsWorld::query_callback);
+    return;
+  }
   auto& self = *static_cast<PhysicsWorld*>(data);
   const GeomInfo* ia = nullptr;
   const GeomInfo* ib = nullptr;
@@ -149,6 +164,7 @@ std::vector<CollisionPair> PhysicsWorld::collisions(CollisionFilter filter) {
   query_filter_ = filter;
   apply_collision_bits();
   dSpaceCollide(space_, this, &PhysicsWorld::query_callback);
+  if (avatar_space_ != nullptr && collision.groups.avatar_self) dSpaceCollide(avatar_space_, this, &PhysicsWorld::query_callback);
   query_out_ = nullptr;
   return merge_pairs(std::move(out));
 }
@@ -185,6 +201,7 @@ bool PhysicsWorld::step() {
   step_pairs_.clear();
   apply_collision_bits();
   dSpaceCollide(space_, this, &PhysicsWorld::near_callback);
+  if (avatar_space_ != nullptr && collision.groups.avatar_self) dSpaceCollide(avatar_space_, this, &PhysicsWorld::near_callback);
   int ok = 1;
   if (stepper == Stepper::Quick) {
     dWorldSetQuickStepNumIterations(world_, quick_step_iterations);

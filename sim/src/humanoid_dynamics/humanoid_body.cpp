@@ -109,10 +109,10 @@ void HumanoidBody::build_bodies(const Configuration& zero) {
     dBodySetMass(bb.body, &m);
     const Shape& s = bone.shape;
     switch (s.kind) {
-      case Shape::Kind::Box: bb.geom = dCreateBox(world_.space(), s.box_size_m.x(), s.box_size_m.y(), s.box_size_m.z()); break;
-      case Shape::Kind::Sphere: bb.geom = dCreateSphere(world_.space(), s.radius_m); break;
+      case Shape::Kind::Box: bb.geom = dCreateBox(world_.avatar_space(), s.box_size_m.x(), s.box_size_m.y(), s.box_size_m.z()); break;
+      case Shape::Kind::Sphere: bb.geom = dCreateSphere(world_.avatar_space(), s.radius_m); break;
       case Shape::Kind::Capsule:  // ODE's length is the cylinder's, without the caps
-        bb.geom = dCreateCapsule(world_.space(), s.radius_m, std::max(0.0, s.length_m - 2.0 * s.radius_m));
+        bb.geom = dCreateCapsule(world_.avatar_space(), s.radius_m, std::max(0.0, s.length_m - 2.0 * s.radius_m));
         break;
       case Shape::Kind::Point: break;
     }

@@ -50,6 +50,11 @@ class PhysicsWorld {
 
   dWorldID world() const { return world_; }
   dSpaceID space() const { return space_; }
+  /// A space of its own inside space() for an avatar's bones (made on first use): the scene is
+  /// collided against it as one box first, and its bones against each other only when the avatar
+  /// may collide with itself (collision.groups.avatar_self), so the broad phase does not sort the
+  /// 50 bones among themselves at every step.
+  dSpaceID avatar_space();
   double time_step_s() const { return time_step_s_; }
   double time_s() const { return time_s_; }
 
@@ -101,6 +106,7 @@ class PhysicsWorld {
 
   dWorldID world_ = nullptr;
   dSpaceID space_ = nullptr;
+  dSpaceID avatar_space_ = nullptr;
   dJointGroupID contacts_ = nullptr;
   double time_step_s_;
   double time_s_ = 0.0;
