@@ -134,11 +134,16 @@ void PhysicsWorld::collide_pair(dGeomID a, dGeomID b) {
 }
 
 void PhysicsWorld::query_callback(void* data, dGeomID a, dGeomID b) {
+  auto& self = *static_cast<PhysicsWorld*>(data);
   if (dGeomIsSpace(a) || dGeomIsSpace(b)) {
-    dSpaceCollide2(a, b, data, &PhysicsWorld::query_callback);
+    // A bone asked about (collisions_of) meets its own avatar's space: without avatar_self none of
+    // those pairs can collide (groups_can_collide), so the 50 bones are not visited.
+    const dGeomID other = dGeomIsSpace(a) ? b : a;
+    const bool own_avatar = (a == reinterpret_cast<dGeomID>(self.avatar_space_) || b == reinterpret_cast<dGeomID>(self.avatar_space_)) &&
+                            !dGeomIsSpace(other) && dGeomGetSpace(other) == self.avatar_space_;
+    if (!own_avatar || self.collision.groups.avatar_self) dSpaceCollide2(a, b, data, &PhysicsWorld::query_callback);
     return;
   }
-  auto& self = *static_cast<PhysicsWorld*>(data);
   const GeomInfo* ia = nullptr;
   const GeomInfo* ib = nullptr;
   if (!self.candidate(a, b, ia, ib)) return;

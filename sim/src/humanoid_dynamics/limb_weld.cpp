@@ -292,6 +292,11 @@ void HumanoidBody::apply_carriers() {
     update_pelvis_root_offset();
     if (root_joint_ != nullptr) dJointSetFixed(root_joint_);
   }
+  for (std::size_t c = 0; c < nb; ++c) {  // a split between before_step and the step: its new clusters' start
+    if (!marked_[c] || bones_[c].body == nullptr || carrier_[c] != static_cast<int>(c)) continue;
+    velocity_before_[c] = vec(dBodyGetLinearVel(bones_[c].body));
+    angular_before_[c] = vec(dBodyGetAngularVel(bones_[c].body));
+  }
 }
 
 void HumanoidBody::carry_welded_bones() {
