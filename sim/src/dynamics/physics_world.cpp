@@ -64,7 +64,18 @@ bool PhysicsWorld::touching(dGeomID a, dGeomID b) {
   return dCollide(a, b, 1, &c, sizeof(dContactGeom)) > 0;
 }
 
-void PhysicsWorld::near_callback(void* data, dGeomID a, dGeomID b) { static_cast<PhysicsWorld*>(data)->collide_pair(a, b); }
+dSpaceID PhysicsWorld::avatar_space() {
+  if (avatar_space_ == nullptr) avatar_space_ = dSimpleSpaceCreate(space_);  // destroyed with space_
+  return avatar_space_;
+}
+
+void PhysicsWorld::near_callback(void* data, dGeomID a, dGeomID b) {
+  if (dGeomIsSpace(a) || dGeomIsSpace(b)) {  // the avatar's space: its bones against the other geom
+    dSpaceCollide2(a, b, data, &PhysicsWorld::near_callback);
+    return;
+  }
+  static_cast<PhysicsWorld*>(data)->collide_pair(a, b);
+}
 
 bool PhysicsWorld::candidate(dGeomID a, dGeomID b, const GeomInfo*& ia, const GeomInfo*& ib) const {
   ia = static_cast<const GeomInfo*>(dGeomGetData(a));
@@ -124,6 +135,15 @@ void PhysicsWorld::collide_pair(dGeomID a, dGeomID b) {
 
 void PhysicsWorld::query_callback(void* data, dGeomID a, dGeomID b) {
   auto& self = *static_cast<PhysicsWorld*>(data);
+  if (dGeomIsSpace(a) || dGeomIsSpace(b)) {
+    // A bone asked about (collisions_of) meets its own avatar's space: without avatar_self none of
+    // those pairs can collide (groups_can_collide), so the 50 bones are not visited.
+    const dGeomID other = dGeomIsSpace(a) ? b : a;
+    const bool own_avatar = (a == reinterpret_cast<dGeomID>(self.avatar_space_) || b == reinterpret_cast<dGeomID>(self.avatar_space_)) &&
+                            !dGeomIsSpace(other) && dGeomGetSpace(other) == self.avatar_space_;
+    if (!own_avatar || self.collision.groups.avatar_self) dSpaceCollide2(a, b, data, &PhysicsWorld::query_callback);
+    return;
+  }
   const GeomInfo* ia = nullptr;
   const GeomInfo* ib = nullptr;
   if (!self.candidate(a, b, ia, ib)) return;
@@ -149,6 +169,7 @@ std::vector<CollisionPair> PhysicsWorld::collisions(CollisionFilter filter) {
   query_filter_ = filter;
   apply_collision_bits();
   dSpaceCollide(space_, this, &PhysicsWorld::query_callback);
+  if (avatar_space_ != nullptr && collision.groups.avatar_self) dSpaceCollide(avatar_space_, this, &PhysicsWorld::query_callback);
   query_out_ = nullptr;
   return merge_pairs(std::move(out));
 }
@@ -185,6 +206,7 @@ bool PhysicsWorld::step() {
   step_pairs_.clear();
   apply_collision_bits();
   dSpaceCollide(space_, this, &PhysicsWorld::near_callback);
+  if (avatar_space_ != nullptr && collision.groups.avatar_self) dSpaceCollide(avatar_space_, this, &PhysicsWorld::near_callback);
   int ok = 1;
   if (stepper == Stepper::Quick) {
     dWorldSetQuickStepNumIterations(world_, quick_step_iterations);
