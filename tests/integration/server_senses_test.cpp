@@ -227,13 +227,20 @@ TEST_F(ServerSenses, AJobWithVisionStoresStreamsAndServesEachEyesFilteredFrames)
   for (const json& m : messages)
     if (m["type"] == "frame") streamed[m["run"].get<int>()].push_back(m);
   std::map<int, cv::Mat> first_left;
+  const HttpReply runs = c.get("/api/v1/jobs/" + id + "/runs");
+  ASSERT_EQ(runs.status, 200u) << runs.body;
+  std::map<int, double> duration_s;
+  for (const json& r : runs.json()) duration_s[r.at("run").get<int>()] = r.at("duration_s").get<double>();
   for (int run : {0, 1}) {
     SCOPED_TRACE(run);
     const HttpReply listed = c.get("/api/v1/jobs/" + id + "/runs/" + std::to_string(run) + "/frames");
     ASSERT_EQ(listed.status, 200u) << listed.body;
     const json frames = listed.json();
-    // A frame per eye at t = 0, 1, 2, 3 and 4 s of the run's 4.0 s.
-    ASSERT_EQ(frames.size(), 10u) << frames.dump();
+    // A frame per eye at t = 0, 1, 2, ... s, up to the run's end (about 4 s: the drawer's reach
+    // and pull at level 2, whose settling moves the end by some milliseconds).
+    ASSERT_GT(duration_s[run], 2.0);
+    const int per_eye = static_cast<int>(std::floor(duration_s[run] + 1e-9)) + 1;
+    ASSERT_EQ(frames.size(), 2u * static_cast<std::size_t>(per_eye)) << "run of " << duration_s[run] << " s: " << frames.dump();
     int left = 0, right = 0;
     for (const json& f : frames) {
       left += f["eye"] == "left";
@@ -242,8 +249,9 @@ TEST_F(ServerSenses, AJobWithVisionStoresStreamsAndServesEachEyesFilteredFrames)
       EXPECT_EQ(f["height"], 60);
       EXPECT_EQ(f["filtered"], true);
     }
-    EXPECT_EQ(left, 5);
-    EXPECT_EQ(right, 5);
+    EXPECT_EQ(left, per_eye);
+    EXPECT_EQ(right, per_eye);
+    EXPECT_DOUBLE_EQ(frames.back()["t"].get<double>(), per_eye - 1.0);
     // Each went out on the stream as a frame message pointing at what the list serves.
     ASSERT_EQ(streamed[run].size(), frames.size());
     for (std::size_t i = 0; i < frames.size(); ++i) {
